@@ -30,8 +30,8 @@ include(clothmix_module)
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/clothmix/version.hpp @ONLY)
 
 # Library modules, in dependency order: core <- mesh <- {io, sim}; core <- ica; {ica, mesh} <- synth;
-# everything <- app. Each module's CMakeLists.txt declares its own sources and dependencies.
-foreach(module core mesh io sim ica synth app)
+# everything <- app; app <- server (the viewer's local HTTP API). Each module's CMakeLists.txt declares its own sources and dependencies.
+foreach(module core mesh io sim ica synth app server)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})
   endif()
@@ -39,7 +39,7 @@ endforeach()
 
 add_library(clothmix INTERFACE)
 add_library(clothmix::clothmix ALIAS clothmix)
-foreach(module core mesh io sim ica synth app)
+foreach(module core mesh io sim ica synth app server)
   if(TARGET clothmix_${module})
     target_link_libraries(clothmix INTERFACE clothmix_${module})
   endif()
