@@ -17,7 +17,7 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # interop and browser tests, benchmark peers
-  nodejs npm blender chromium python3 python3-numpy python3-sklearn imagemagick
+  nodejs blender chromium python3 python3-numpy python3-sklearn imagemagick
 )
 
 export DEBIAN_FRONTEND=noninteractive
@@ -25,6 +25,8 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Some machines carry a Node.js build that bundles npm; Debian's npm is only needed without it.
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 if [ "${#missing[@]}" -gt 0 ]; then
   echo "install-deps: installing ${missing[*]}"
   $SUDO apt-get update -qq
