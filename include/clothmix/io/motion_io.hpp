@@ -8,19 +8,10 @@
 #include <optional>
 #include <string>
 
+#include "clothmix/io/axes.hpp"
 #include "clothmix/mesh/motion.hpp"
 
 namespace clothmix::io {
-
-enum class UpAxis { Y, Z };
-enum class Handedness { Right, Left };
-
-/// How file coordinates map to clothmix's (Y-up, right-handed, metres).
-struct AxisOptions {
-  UpAxis up = UpAxis::Y;                    ///< the file's up axis
-  Handedness handedness = Handedness::Right;  ///< the file's handedness
-  double scale = 1.0;                       ///< file units per metre are 1/scale
-};
 
 struct ReadOptions {
   std::string mesh_path;             ///< topology for caches; empty = look for STEM.obj beside it
