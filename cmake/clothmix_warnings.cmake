@@ -5,6 +5,10 @@ function(clothmix_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                            -Wconversion-null -Wno-missing-field-initializers
                                            -ffp-contract=off)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12 at -O3 reports false -Wrestrict on std::string concatenation (GCC bug 105329).
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(CLOTHMIX_WERROR AND CLOTHMIX_TOP_LEVEL)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -17,7 +17,7 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # interop and browser tests, benchmark peers
-  nodejs blender chromium python3 python3-numpy python3-sklearn imagemagick
+  nodejs blender chromium python3 python3-numpy python3-sklearn libopenblas0-pthread imagemagick
 )
 
 export DEBIAN_FRONTEND=noninteractive

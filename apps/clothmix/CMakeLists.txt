@@ -10,9 +10,13 @@ set(CLOTHMIX_CLI_SOURCES
 add_executable(clothmix_cli ${CLOTHMIX_CLI_SOURCES})
 set_target_properties(clothmix_cli PROPERTIES OUTPUT_NAME clothmix
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_link_libraries(clothmix_cli PRIVATE clothmix::clothmix CLI11::CLI11 fmt::fmt)
+target_link_libraries(clothmix_cli PRIVATE clothmix::clothmix CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_include_directories(clothmix_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(clothmix_cli PRIVATE
   CLOTHMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 clothmix_target_defaults(clothmix_cli)
 install(TARGETS clothmix_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET clothmix_server)
+  target_link_libraries(clothmix_cli PRIVATE clothmix_server)
+  target_compile_definitions(clothmix_cli PRIVATE CLOTHMIX_HAVE_SERVER=1)
+endif()

@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Creates a new, empty file beside `target` (exclusively, honouring the umask) and returns its path.
+// Creates a new, empty file beside `target` (exclusively, honouring the umask) and returns its
+// path.
 fs::path create_temporary(const fs::path& target) {
   std::random_device entropy;
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");

@@ -3,12 +3,22 @@
 //   x: m × N observations (rows = signals, e.g. vertex coordinates; columns = samples/frames)
 //   A: m × a mixing, W: a × m unmixing (s = W (x − mean)), s: a × N sources.
 // One-shot `decompose()`; the result `IcaModel` is reused by synthesis.
+//
+// Conventions (docs/ica.md):
+// - Sources have zero mean and unit variance over the N samples (s sᵀ / N = I).
+// - Order: components are sorted by the variance they explain, N ‖A_i‖², descending.
+// - Sign: each column A_i is flipped (together with row i of W and of s) so that its entry of
+//   largest magnitude is positive (ties: the lowest row index).
+// - A s + mean 1ᵀ equals the rank-a PCA reconstruction of x (exactly, up to rounding).
+// - Deterministic: same input, options and seed give the same bits (single-threaded Eigen,
+//   reductions in a fixed order; the thread count is never consulted).
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "clothmix/core/progress.hpp"
 #include "clothmix/core/types.hpp"
+#include "clothmix/ica/whiten.hpp"
 
 namespace clothmix::ica {
 
@@ -17,32 +27,50 @@ enum class Nonlinearity { LogCosh, Exp, Cube };
 enum class InitMode { Random, Identity, Given };
 
 struct IcaOptions {
-  int components = 0;          ///< a; 0 = choose by `variance`
-  double variance = 0.999;     ///< retained variance when components == 0 (METHOD.md §3 Decision)
+  int components = 0;       ///< a; 0 = choose by `variance`
+  double variance = 0.999;  ///< retained variance when components == 0 (METHOD.md §3 Decision)
   Algorithm algorithm = Algorithm::Parallel;
   Nonlinearity fun = Nonlinearity::LogCosh;
   double logcosh_alpha = 1.0;  ///< α of G(u) = log cosh(α u) / α, in [1, 2]
   double tol = 1e-4;           ///< convergence: max |1 − |diag(W_new W_oldᵀ)||
   int max_iter = 200;
   std::uint64_t seed = 1;
-  int restarts = 1;            ///< runs from different seeded starts; the best total negentropy wins
-  InitMode init = InitMode::Random;
-  Eigen::MatrixXd w_init;      ///< a × a start when init == Given
+  int restarts = 1;  ///< runs from different seeded starts; the best total negentropy wins
+  InitMode init = InitMode::Random;  ///< start of the first run; later restarts are random
+  Eigen::MatrixXd w_init;            ///< a × a start when init == Given
+  /// Amari index between the kept rotation and another restart above which restarts "disagree".
+  double restart_tolerance = 0.05;
+  WhitenRoute route = WhitenRoute::Auto;  ///< PCA route (whiten.hpp)
+  int oversampling = 10;                  ///< randomized route: extra basis vectors
+  int power_iterations = 1;               ///< randomized route: subspace (power) iterations, ≥ 1
+  double rank_tolerance = 1e-6;  ///< singular values ≤ this × σ_1 count as rank deficiency
   ProgressCallback progress;
+};
+
+/// One FastICA run (one restart).
+struct IcaRun {
+  int iterations = 0;
+  double final_change = 0;
+  bool converged = false;
+  double total_negentropy = 0;
+  double amari_to_kept = 0;  ///< Amari index of W_kept · W_thisᵀ (whitened space); 0 = same
 };
 
 struct IcaReport {
   int components = 0;
-  double explained_variance = 0;             ///< fraction of total variance kept by whitening
-  std::vector<double> component_variance;    ///< per component, fraction of total variance
-  int iterations = 0;                        ///< of the kept run
+  double explained_variance = 0;           ///< fraction of total variance kept by whitening
+  std::vector<double> component_variance;  ///< per component (output order), fraction of total
+  int iterations = 0;                      ///< of the kept run
   double final_change = 0;
   bool converged = false;
-  std::vector<double> negentropy;            ///< per component
+  std::vector<double> negentropy;  ///< per component (output order), (E G(s_i) − E G(ν))²
   int restarts = 1;
-  bool restarts_disagree = false;            ///< best runs differ beyond a tolerance
-  double restart_max_amari = 0;              ///< largest Amari index between the kept and others
-  std::string whitening_route;               ///< "gram", "randomized" or "dense"
+  int kept_restart = 0;  ///< index of the kept run in `runs`
+  std::vector<IcaRun> runs;
+  bool restarts_disagree = false;  ///< some other run differs from the kept one beyond tolerance
+  double restart_max_amari = 0;    ///< largest Amari index between the kept and the others
+  std::string whitening_route;     ///< "gram", "randomized" or "dense"
+  int rank = 0;                    ///< numerical rank found (≥ components)
   double seconds_whiten = 0, seconds_fastica = 0;
 };
 
@@ -55,7 +83,15 @@ struct IcaModel {
 };
 
 /// Decomposes x (m × N). Throws UsageError for NaN/Inf input, fewer than 2 rows or columns, or
-/// more components than the rank allows.
+/// more components than the rank allows; Cancelled when options.progress returns false.
 IcaModel decompose(const Eigen::Ref<const Eigen::MatrixXd>& x, const IcaOptions& options = {});
+
+/// The same with float32 storage (half the memory); all sums are accumulated in double.
+IcaModel decompose(const Eigen::Ref<const Eigen::MatrixXf>& x, const IcaOptions& options = {});
+
+/// FastICA on already whitened data z (a × N, z zᵀ / N ≈ I): returns the orthogonal rotation
+/// W_r (a × a, s = W_r z) of the kept run and fills the run fields of `report`.
+Eigen::MatrixXd fastica_rotation(const Eigen::Ref<const Eigen::MatrixXd>& z,
+                                 const IcaOptions& options, IcaReport& report);
 
 }  // namespace clothmix::ica

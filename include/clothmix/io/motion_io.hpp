@@ -14,14 +14,15 @@
 namespace clothmix::io {
 
 struct ReadOptions {
-  std::string mesh_path;             ///< topology for caches; empty = look for STEM.obj beside it
-  std::optional<double> fps;         ///< override the frame rate (formats without one need it)
-  AxisOptions axes;                  ///< conversion into clothmix coordinates
+  std::string mesh_path;      ///< topology for caches; empty = look for STEM.obj beside it
+  std::optional<double> fps;  ///< override the frame rate (formats without one need it)
+  AxisOptions axes;           ///< conversion into clothmix coordinates (mesh too)
+  bool require_mesh = true;   ///< false: a cache without topology reads with F = 3 × 0
 };
 
 struct WriteOptions {
-  AxisOptions axes;                  ///< conversion out of clothmix coordinates
-  bool write_topology_obj = true;    ///< for .pc2/.mdd/.npy: also write STEM.obj (frame 0)
+  AxisOptions axes;                ///< conversion out of clothmix coordinates
+  bool write_topology_obj = true;  ///< for .pc2/.mdd/.npy: also write STEM.obj (frame 0)
 };
 
 /// Reads a motion from `path` (any format above but .glb).

@@ -2,6 +2,7 @@
 // NumPy .npy files (format versions 1.0–3.0): float32 and float64, little- or big-endian, C or
 // Fortran order. Plain matrices (rows, cols) and motions (F, V, 3).
 #include <istream>
+#include <ostream>
 #include <string>
 
 #include "clothmix/core/types.hpp"
@@ -16,6 +17,8 @@ Eigen::MatrixXd read_npy_matrix(std::istream& in, const std::string& name);
 /// Writes a matrix as a 2-D C-order array (rows, cols), float64 (or float32 when asked).
 void write_npy_matrix(const std::string& path, const Eigen::Ref<const Eigen::MatrixXd>& m,
                       bool float32 = false);
+void write_npy_matrix(std::ostream& out, const Eigen::Ref<const Eigen::MatrixXd>& m,
+                      bool float32 = false);
 
 /// Reads a motion stored as (F, V, 3) into a 3V × F matrix.
 Frames read_npy_frames(const std::string& path);
@@ -23,5 +26,6 @@ Frames read_npy_frames(std::istream& in, const std::string& name);
 
 /// Writes a 3V × F matrix as an (F, V, 3) array, float32 by default.
 void write_npy_frames(const std::string& path, const Frames& x, bool float32 = true);
+void write_npy_frames(std::ostream& out, const Frames& x, bool float32 = true);
 
 }  // namespace clothmix::io

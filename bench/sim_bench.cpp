@@ -1,0 +1,105 @@
+// Prints per-frame cost of the cloth simulator on the shipped scenes at several resolutions:
+//   clothmix_sim_bench [--frames F] [--res 16,32,64] [--scenes flag,drop,drape] [--csv]
+// One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
+// retries, p99 and max edge strain over the run, min collider distance.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "clothmix/mesh/measures.hpp"
+#include "clothmix/mesh/topology.hpp"
+#include "clothmix/sim/scene.hpp"
+#include "clothmix/sim/simulator.hpp"
+
+namespace {
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace clothmix;
+  int frames = 120;
+  std::vector<std::string> res = {"16", "32", "64", "128"};
+  std::vector<std::string> scenes = {"flag", "drop", "drape"};
+  std::string material;
+  bool csv = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--frames" && i + 1 < argc)
+      frames = std::atoi(argv[++i]);
+    else if (a == "--res" && i + 1 < argc)
+      res = split(argv[++i]);
+    else if (a == "--scenes" && i + 1 < argc)
+      scenes = split(argv[++i]);
+    else if (a == "--material" && i + 1 < argc)
+      material = argv[++i];
+    else if (a == "--csv")
+      csv = true;
+    else {
+      fmt::print(stderr,
+                 "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
+                 "[--material M] [--csv]\n");
+      return 2;
+    }
+  }
+  if (csv)
+    fmt::print(
+        "scene,resolution,vertices,ms_per_frame,steps_per_frame,cg_per_frame,retries,"
+        "strain_p99,strain_max,min_distance\n");
+  else
+    fmt::print("{:<6} {:>4} {:>6} {:>10} {:>7} {:>8} {:>7} {:>8} {:>8} {:>9}\n", "scene", "res",
+               "verts", "ms/frame", "steps", "CG/frame", "retries", "p99 %", "max %", "min dist");
+  for (const auto& name : scenes) {
+    for (const auto& r : res) {
+      sim::SceneOverrides o;
+      o.frames = frames;
+      o.resolution = std::atoi(r.c_str());
+      if (!material.empty()) o.material = material;
+      const auto scene =
+          sim::load_scene(std::string(CLOTHMIX_SOURCE_DIR) + "/scenes/" + name + ".toml", o);
+      sim::SimResult result;
+      try {
+        result = sim::simulate(scene);
+      } catch (const std::exception& e) {
+        fmt::print("{:<6} {:>4} failed: {}\n", name, r, e.what());
+        continue;
+      }
+      double steps = 0, cg = 0, retries = 0, mind = HUGE_VAL;
+      for (std::size_t f = 1; f < result.frames.size(); ++f) {
+        steps += result.frames[f].steps;
+        cg += result.frames[f].cg_iterations;
+        retries += result.frames[f].retries;
+        mind = std::min(mind, result.frames[f].min_collider_distance);
+      }
+      const double nf = static_cast<double>(result.frames.size() - 1);
+      const auto topo = mesh::build_topology(scene.mesh.F, scene.mesh.vertex_count());
+      Eigen::VectorXd l0(topo.edges.cols());
+      for (Index e = 0; e < topo.edges.cols(); ++e)
+        l0(e) = (scene.mesh.uv.col(topo.edges(0, e)) - scene.mesh.uv.col(topo.edges(1, e))).norm();
+      const auto st = mesh::animation_strain(result.motion.X, topo.edges, l0);
+      const double ms = 1000 * result.seconds / nf;
+      if (csv)
+        fmt::print("{},{},{},{:.3f},{:.2f},{:.1f},{},{:.4f},{:.4f},{:.4f}\n", name, r,
+                   scene.mesh.vertex_count(), ms, steps / nf, cg / nf, retries, 100 * st.p99,
+                   100 * st.max, mind);
+      else
+        fmt::print(
+            "{:<6} {:>4} {:>6} {:>10.2f} {:>7.2f} {:>8.1f} {:>7} {:>8.3f} {:>8.3f} {:>9.4f}\n",
+            name, r, scene.mesh.vertex_count(), ms, steps / nf, cg / nf, retries, 100 * st.p99,
+            100 * st.max, mind);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,107 @@
+# Blender's cloth on clothmix's scenes, for the side-by-side benchmark (bench/sim_compare.sh).
+#   blender -b -t 1 --factory-startup --python bench/sim_blender.py -- SCENE RES FRAMES
+# SCENE is flag, drop or drape (the same geometry as scenes/*.toml); cotton preset, quality 5.
+# Prints one line: "blender SCENE RES VERTS MS_PER_FRAME P99_STRAIN_% MAX_STRAIN_%".
+import math
+import sys
+import time
+
+import bmesh
+import bpy
+
+argv = sys.argv[sys.argv.index("--") + 1:]
+scene_name, res, frames = argv[0], int(argv[1]), int(argv[2])
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+sc = bpy.context.scene
+sc.render.fps = 24
+sc.frame_start = 1
+sc.frame_end = frames
+
+
+def grid(width, height, n, plane):
+    me = bpy.data.meshes.new("cloth")
+    verts, faces = [], []
+    for j in range(n):
+        for i in range(n):
+            u, v = width * i / (n - 1), height * j / (n - 1)
+            verts.append((u, v, 0.0) if plane == "XZ" else (u, 0.0, -v))  # Blender is Z-up
+    for j in range(n - 1):
+        for i in range(n - 1):
+            a = j * n + i
+            faces.append((a, a + 1, a + n + 1, a + n))
+    me.from_pydata(verts, [], faces)
+    ob = bpy.data.objects.new("cloth", me)
+    sc.collection.objects.link(ob)
+    return ob
+
+
+def collider(ob):
+    ob.modifiers.new("collision", "COLLISION")
+
+
+if scene_name == "flag":
+    cloth = grid(2.0, 1.2, res, "XY")
+    cloth.location = (0.0, 0.0, 2.6)
+    vg = cloth.vertex_groups.new(name="pin")
+    vg.add([j * res for j in range(res)], 1.0, "REPLACE")
+    bpy.ops.object.effector_add(type="WIND", location=(-1.0, 0.0, 2.0))
+    wind = bpy.context.object
+    wind.rotation_euler = (0.0, math.radians(90), math.radians(14))
+    wind.field.strength = 600.0
+    wind.field.noise = 2.0
+    wind.field.flow = 1.0
+elif scene_name == "drop":
+    cloth = grid(2.0, 2.0, res, "XZ")
+    cloth.location = (-1.0, -1.0, 1.2)
+    cloth.rotation_euler = (math.radians(25), math.radians(12), 0.0)
+    bpy.ops.mesh.primitive_plane_add(size=20.0, location=(0, 0, 0))
+    collider(bpy.context.object)
+else:  # drape
+    cloth = grid(2.0, 2.0, res, "XZ")
+    cloth.location = (-1.0, -1.0, 1.25)
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(0, 0, 0.5), segments=48,
+                                         ring_count=24)
+    collider(bpy.context.object)
+    bpy.ops.mesh.primitive_plane_add(size=20.0, location=(0, 0, 0))
+    collider(bpy.context.object)
+
+mod = cloth.modifiers.new("cloth", "CLOTH")
+s = mod.settings
+# Blender's "Cotton" preset.
+s.quality = 5
+s.mass = 0.3
+s.air_damping = 1.0
+s.tension_stiffness = 15
+s.compression_stiffness = 15
+s.shear_stiffness = 15
+s.bending_stiffness = 0.5
+s.tension_damping = 5
+s.compression_damping = 5
+s.shear_damping = 5
+if scene_name == "flag":
+    s.vertex_group_mass = "pin"
+mod.point_cache.frame_start = 1
+mod.point_cache.frame_end = frames
+
+rest = [v.co.copy() for v in cloth.data.vertices]
+edges = [(e.vertices[0], e.vertices[1]) for e in cloth.data.edges]
+rest_len = [(rest[a] - rest[b]).length for a, b in edges]
+
+strains = []
+start = time.perf_counter()
+for f in range(1, frames + 1):
+    sc.frame_set(f)
+    if f % 4 == 0 or f == frames:
+        dg = bpy.context.evaluated_depsgraph_get()
+        ev = cloth.evaluated_get(dg)
+        me = ev.to_mesh()
+        co = [v.co for v in me.vertices]
+        strains.extend(abs((co[a] - co[b]).length - l0) / l0 for (a, b), l0 in zip(edges, rest_len))
+        ev.to_mesh_clear()
+elapsed = time.perf_counter() - start
+strains.sort()
+p99 = strains[int(0.99 * (len(strains) - 1))] if strains else 0.0
+print("blender {} {} {} {:.2f} {:.3f} {:.3f}".format(scene_name, res, res * res,
+                                                   1000.0 * elapsed / (frames - 1), 100 * p99,
+                                                   100 * (strains[-1] if strains else 0.0)))

@@ -1,0 +1,25 @@
+#!/bin/sh
+# Side-by-side per-frame cost of clothmix and Blender's cloth on the same scenes, one thread each.
+#   bench/sim_compare.sh BUILD_DIR [FRAMES] [RESOLUTIONS] [SCENES]
+# e.g. bench/sim_compare.sh build/release 120 "16 32 64" "flag drop drape"
+set -eu
+build=$1
+frames=${2:-120}
+resolutions=${3:-"16 32 64"}
+scenes=${4:-"flag drop drape"}
+here=$(cd "$(dirname "$0")" && pwd)
+bench="$build/bench/clothmix_sim_bench"
+printf '%-6s %4s %12s %12s %8s %10s %10s\n' scene res clothmix_ms blender_ms ratio cm_p99% bl_p99%
+for s in $scenes; do
+  for r in $resolutions; do
+    cm=$(OMP_NUM_THREADS=1 "$bench" --frames "$frames" --res "$r" --scenes "$s" --csv | tail -1)
+    cm_ms=$(echo "$cm" | cut -d, -f4)
+    cm_p99=$(echo "$cm" | cut -d, -f8)
+    bl=$(blender -b -t 1 --factory-startup --python "$here/sim_blender.py" -- "$s" "$r" "$frames" \
+           2>/dev/null | grep '^blender ' | tail -1)
+    bl_ms=$(echo "$bl" | cut -d' ' -f5)
+    bl_p99=$(echo "$bl" | cut -d' ' -f6)
+    ratio=$(awk -v a="$bl_ms" -v b="$cm_ms" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "-" }')
+    printf '%-6s %4s %12s %12s %8s %10s %10s\n' "$s" "$r" "$cm_ms" "$bl_ms" "$ratio" "$cm_p99" "$bl_p99"
+  done
+done

@@ -1,0 +1,144 @@
+#pragma once
+// Everything one cloth simulation needs (METHOD.md §2), and the TOML scene files that describe it
+// (docs/simulation.md lists every key). Parameters have physical units so that the same scene
+// looks the same at 16×16 and at 64×64 vertices.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "clothmix/core/types.hpp"
+#include "clothmix/mesh/tri_mesh.hpp"
+
+namespace clothmix::sim {
+
+/// A cloth material. Stiffnesses are per unit rest area (stretch, shear) or per unit length
+/// (bend), so the look does not depend on the mesh resolution. Damping coefficients are times:
+/// each condition's damping stiffness is k_d = damping · k (Baraff–Witkin §4.5).
+struct Material {
+  std::string name = "cotton";
+  double density = 0.20;            ///< areal density, kg/m²
+  double stretch_stiffness = 8000;  ///< membrane stiffness along u and v, N/m (E·thickness)
+  double shear_stiffness = 2000;    ///< in-plane shear stiffness, N/m
+  double bend_stiffness = 2e-5;    ///< bending stiffness, N·m (energy ½ k θ² · 3|e|²/(A0+A1))
+  double stretch_damping = 0.002;  ///< s
+  double shear_damping = 0.002;    ///< s
+  double bend_damping = 0.02;      ///< s
+  double strain_limit = 0.008;     ///< edges stretched beyond this are shortened after each
+                                   ///< step (strain limiting); 0 = off
+  double max_strain = 0.10;        ///< a step whose largest edge strain exceeds this is retried
+};
+
+/// The presets "cotton", "silk", "denim", "leather", "paper", "foil" (aluminium foil).
+/// Throws InputError (key "material") for any other name.
+Material material_preset(const std::string& name);
+/// Names of the presets, in the order above.
+std::vector<std::string> material_preset_names();
+
+/// A time-dependent translation of a pin set: piecewise-linear keys plus an oscillation.
+/// offset(t) = lerp(keys, t) + amplitude · sin(2π frequency t + phase).
+struct PinPath {
+  std::vector<std::pair<double, Vec3>> keys;  ///< (time s, offset m), sorted by time; may be empty
+  Vec3 amplitude = Vec3::Zero();              ///< m
+  double frequency = 0;                       ///< Hz
+  double phase = 0;                           ///< radians
+  /// The offset at time t (s).
+  Vec3 offset(double t) const;
+  bool is_static() const { return keys.empty() && (amplitude.isZero() || frequency == 0); }
+};
+
+/// A set of vertices held at their rest positions plus the path's offset.
+struct PinSet {
+  std::vector<int> vertices;  ///< vertex indices (sorted, unique)
+  PinPath path;
+};
+
+enum class ColliderType { Ground, Sphere, Capsule };
+
+/// A rigid obstacle. Ground: the plane y = height (cloth stays above). Sphere: center, radius.
+/// Capsule: the segment center–end swept by radius.
+struct Collider {
+  ColliderType type = ColliderType::Ground;
+  double height = 0;           ///< ground only, m
+  Vec3 center = Vec3::Zero();  ///< sphere centre, or capsule end A, m
+  Vec3 end = Vec3::Zero();     ///< capsule end B, m
+  double radius = 0.5;         ///< sphere / capsule radius, m
+  double friction = 0.5;       ///< Coulomb coefficient μ
+  /// Signed distance of p to the surface (negative inside) and the outward unit normal.
+  double distance(const Vec3& p, Vec3* normal) const;
+};
+
+/// Wind (an aerodynamic force on each triangle from the relative air velocity, with normal
+/// pressure and tangential drag) and seeded gusts. Still air (velocity 0) still gives air drag.
+struct Wind {
+  Vec3 velocity = Vec3::Zero();   ///< mean wind, m/s
+  double air_density = 1.2;       ///< kg/m³
+  double drag_normal = 1.0;       ///< C_n, normal pressure coefficient
+  double drag_tangential = 0.02;  ///< C_t, skin-friction coefficient
+  double gust_amplitude = 0.0;    ///< relative strength of the gusts (0 = steady)
+  double gust_frequency = 0.5;    ///< typical gust frequency, Hz
+  double turbulence = 0.0;        ///< cross-wind fluctuations, relative to |velocity|
+  std::uint64_t seed = 1;         ///< gust seed (the scene seed unless given)
+};
+
+enum class PreconditionerType {
+  BlockJacobi,         ///< 3×3 block-Jacobi (Baraff–Witkin's diagonal, per vertex; default)
+  IncompleteCholesky,  ///< incomplete Cholesky of the filtered system S A S + (I − S), refreshed
+                       ///< every few steps (fewer iterations, costlier set-up)
+};
+
+/// Numerical controls. Defaults are fine for the shipped scenes.
+struct SolverSettings {
+  double cg_tolerance = 1e-2;   ///< relative residual (in the preconditioned norm) to stop at
+  int cg_max_iterations = 500;  ///< a step that needs more is retried with half the step
+  int max_halvings = 6;         ///< step-size floor = frame time / (steps · 2^max_halvings)
+  double thickness = 0.005;     ///< collision distance kept from colliders, m
+  double max_speed = 100;       ///< any vertex faster than this (m/s) counts as divergence
+  PreconditionerType preconditioner = PreconditionerType::BlockJacobi;
+  int refactor_interval = 8;     ///< steps between incomplete-Cholesky refreshes (also on h
+                                 ///< change or slow CG)
+  int strain_limit_sweeps = 16;  ///< Gauss–Seidel sweeps of the strain limiter per step
+  bool self_collision = false;   ///< proximity repulsion between non-adjacent vertices
+};
+
+/// Everything a run needs. Built by load_scene() or by hand.
+struct Scene {
+  std::string name;    ///< for reports
+  std::string source;  ///< the scene file, for messages (empty when built in code)
+  mesh::TriMesh mesh;  ///< initial positions V, triangles F, rest uv (metres)
+  Material material;
+  std::vector<PinSet> pins;
+  std::vector<Collider> colliders;
+  Wind wind;
+  Vec3 gravity{0, -9.81, 0};  ///< m/s²
+  Points initial_velocity;    ///< 3 × N, or empty for rest
+  double fps = 24;
+  int frames = 120;         ///< output frames including frame 0 (the initial pose)
+  int steps_per_frame = 1;  ///< implicit steps per frame before any step-size reduction
+  std::uint64_t seed = 1;
+  SolverSettings solver;
+};
+
+/// Values that override a scene file, from the command line or the demo.
+struct SceneOverrides {
+  std::optional<int> frames;      ///< output frame count
+  std::optional<int> resolution;  ///< grid vertices per side (grid meshes only)
+  std::optional<int> steps_per_frame;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> material;  ///< a preset name
+};
+
+/// Reads a TOML scene (docs/simulation.md). Throws InputError naming the file, the key (and line
+/// when known) and what was expected, for a missing, mistyped, out-of-range or unknown key; IoError
+/// when the file (or its OBJ mesh, resolved relative to the scene) cannot be read.
+Scene load_scene(const std::string& path, const SceneOverrides& overrides = {});
+
+/// Parses a scene from TOML text; `source` names it in messages and relative paths resolve
+/// against `base_dir`.
+Scene parse_scene(const std::string& toml_text, const std::string& source,
+                  const std::string& base_dir = ".", const SceneOverrides& overrides = {});
+
+/// Checks a hand-built scene (mesh, pins in range, positive fps/frames/steps, material values);
+/// throws InputError naming `scene.source`.
+void validate(const Scene& scene);
+
+}  // namespace clothmix::sim

@@ -1,0 +1,91 @@
+#pragma once
+// The cloth simulator (METHOD.md §2): Baraff–Witkin stretch/shear/bend with condition damping,
+// linearised backward Euler solved by a filtered preconditioned CG, pins and contacts as filter
+// constraints, adaptive step halving. Two forms: simulate() for one shot and ClothSimulator for
+// stepping by hand. Deterministic: the same scene gives the same bits (single thread).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "clothmix/core/progress.hpp"
+#include "clothmix/mesh/motion.hpp"
+#include "clothmix/sim/scene.hpp"
+
+namespace clothmix::sim {
+
+struct SimulateOptions {
+  ProgressCallback progress;  ///< called once per frame (stage "simulate"); false cancels
+  bool keep_partial = false;  ///< on divergence, return the frames so far instead of throwing
+};
+
+/// Statistics of one output frame (frame 0, the initial pose, has zero steps).
+struct FrameStats {
+  int steps = 0;                     ///< implicit steps taken (after any retries)
+  int retries = 0;                   ///< steps rejected and retried with half the step
+  int cg_iterations = 0;             ///< summed over the frame's steps
+  double max_strain = 0;             ///< largest edge strain |l − l0| / l0 at the frame's end
+  double min_collider_distance = 0;  ///< smallest signed vertex distance to any collider, m
+                                     ///< (+inf without colliders)
+  double kinetic_energy = 0;         ///< ½ Σ m v², J
+  double seconds = 0;                ///< wall time of the frame
+};
+
+struct SimResult {
+  mesh::Motion motion;               ///< 3N × frames positions at scene.fps
+  std::vector<FrameStats> frames;    ///< one per column of motion.X
+  double seconds = 0;                ///< total wall time
+  bool diverged = false;             ///< only with keep_partial: the run stopped early
+  std::int64_t diverged_frame = -1;  ///< the frame that failed (with keep_partial)
+  std::string divergence_cause;      ///< why (with keep_partial)
+};
+
+/// Runs the whole scene. Throws SimulationDiverged(frame, cause) when a frame cannot be computed
+/// even at the smallest step (NaN, speed blow-up, CG failure, strain or contact violation) —
+/// unless options.keep_partial, which returns the frames so far with `diverged` set.
+/// Throws Cancelled when the progress callback returns false.
+SimResult simulate(const Scene& scene, const SimulateOptions& options = {});
+
+/// The stateful form: owns positions and velocities and advances one frame per step().
+class ClothSimulator {
+ public:
+  explicit ClothSimulator(const Scene& scene);
+  ~ClothSimulator();
+  ClothSimulator(ClothSimulator&&) noexcept;
+  ClothSimulator& operator=(ClothSimulator&&) noexcept;
+
+  /// Advances one output frame (1/fps s) with scene.steps_per_frame steps, halving on failure.
+  /// Throws SimulationDiverged with the index of the frame being computed.
+  FrameStats step();
+  /// Advances by one implicit step of `h` seconds without step-size control; returns the CG
+  /// iteration count and whether the step was acceptable (for tests and experiments).
+  struct StepReport {
+    int cg_iterations = 0;
+    bool cg_converged = false;
+    bool acceptable = false;
+    std::string problem;  ///< why not acceptable
+  };
+  StepReport step_once(double h);
+
+  const Points& positions() const;               ///< 3 × N, m
+  const Points& velocities() const;              ///< 3 × N, m/s
+  double time() const;                           ///< s since the start
+  int frame() const;                             ///< output frames completed (0 at the start)
+  const Eigen::VectorXd& vertex_masses() const;  ///< N lumped masses, kg
+  /// Statistics of the current state (steps/cg/seconds zero).
+  FrameStats current_stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Writes the JSON sidecar of a run (parameters, per-frame statistics, timings) through
+/// io::atomic_write. `cache_path` is the motion file it describes.
+void write_sidecar_json(const std::string& path, const Scene& scene, const SimResult& result,
+                        const std::string& cache_path = {});
+
+/// The sidecar's JSON text (what write_sidecar_json writes).
+std::string sidecar_json(const Scene& scene, const SimResult& result,
+                         const std::string& cache_path = {});
+
+}  // namespace clothmix::sim

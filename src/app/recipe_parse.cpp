@@ -1,0 +1,584 @@
+// Parsing and formatting of mixing recipes (docs/recipes.md).
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml.hpp>
+
+#include "clothmix/app/recipe.hpp"
+#include "clothmix/core/error.hpp"
+#include "clothmix/io/atomic_write.hpp"
+
+namespace clothmix::app {
+
+namespace fs = std::filesystem;
+
+int Recipe::motion_index(const std::string& motion_name) const {
+  for (std::size_t k = 0; k < motions.size(); ++k)
+    if (motions[k].name == motion_name) return static_cast<int>(k);
+  return -1;
+}
+
+namespace {
+
+using TValue = toml::value;
+
+std::string type_name(const TValue& v) { return toml::stringize(v.type()); }
+
+/// Reads keys of one TOML table, remembering which were used so unknown keys can be rejected.
+class Reader {
+ public:
+  Reader(const TValue& v, std::string prefix, std::string file)
+      : v_(v), prefix_(std::move(prefix)), file_(std::move(file)) {
+    if (!v_.is_table()) fail_at(v_, prefix_, prefix_ + " is a " + type_name(v_), "a table");
+  }
+
+  std::string key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
+  const std::string& prefix() const { return prefix_; }
+  const std::string& file() const { return file_; }
+
+  [[noreturn]] void fail_at(const TValue& at, const std::string& full_key, const std::string& what,
+                            const std::string& expected) const {
+    Location loc{.file = file_, .key = full_key};
+    if (at.location().line() > 0) loc.line = at.location().line();
+    throw InputError(loc, what, expected);
+  }
+  [[noreturn]] void fail(const std::string& k, const std::string& what,
+                         const std::string& expected) const {
+    const TValue* at = peek(k);
+    fail_at(at ? *at : v_, key(k), what, expected);
+  }
+
+  const TValue* peek(const std::string& k) const {
+    const auto& t = v_.as_table();
+    const auto it = t.find(k);
+    return it == t.end() ? nullptr : &it->second;
+  }
+  const TValue* find(const std::string& k) {
+    used_.insert(k);
+    return peek(k);
+  }
+  bool has(const std::string& k) const { return peek(k) != nullptr; }
+
+  std::optional<double> number(const std::string& k, double lo = -HUGE_VAL, double hi = HUGE_VAL) {
+    const TValue* x = find(k);
+    if (!x) return std::nullopt;
+    double d = 0;
+    if (x->is_integer())
+      d = static_cast<double>(x->as_integer());
+    else if (x->is_floating())
+      d = x->as_floating();
+    else
+      fail(k, key(k) + " is a " + type_name(*x), "a number");
+    if (!std::isfinite(d) || d < lo || d > hi)
+      fail(k, fmt::format("{} = {} is out of range", key(k), d),
+           fmt::format("a number in [{}, {}]", lo, hi));
+    return d;
+  }
+  double number_or(const std::string& k, double def, double lo = -HUGE_VAL, double hi = HUGE_VAL) {
+    return number(k, lo, hi).value_or(def);
+  }
+  std::optional<std::int64_t> integer(const std::string& k, std::int64_t lo, std::int64_t hi) {
+    const TValue* x = find(k);
+    if (!x) return std::nullopt;
+    if (!x->is_integer()) fail(k, key(k) + " is a " + type_name(*x), "an integer");
+    const std::int64_t i = x->as_integer();
+    if (i < lo || i > hi)
+      fail(k, fmt::format("{} = {} is out of range", key(k), i),
+           fmt::format("an integer in [{}, {}]", lo, hi));
+    return i;
+  }
+  std::optional<bool> boolean(const std::string& k) {
+    const TValue* x = find(k);
+    if (!x) return std::nullopt;
+    if (!x->is_boolean()) fail(k, key(k) + " is a " + type_name(*x), "true or false");
+    return x->as_boolean();
+  }
+  std::optional<std::string> string(const std::string& k) {
+    const TValue* x = find(k);
+    if (!x) return std::nullopt;
+    if (!x->is_string()) fail(k, key(k) + " is a " + type_name(*x), "a string");
+    return x->as_string().str;
+  }
+  /// A string parsed by `parse` (which throws UsageError for unknown values).
+  template <class T, class F>
+  std::optional<T> choice(const std::string& k, F parse) {
+    const auto s = string(k);
+    if (!s) return std::nullopt;
+    try {
+      return parse(*s);
+    } catch (const UsageError& e) {
+      fail(k, e.what(), "");
+    }
+  }
+  /// [begin, end) frames; end = -1 means the motion's end.
+  std::optional<synth::FrameRange> range(const std::string& k) {
+    const TValue* x = find(k);
+    if (!x) return std::nullopt;
+    if (!x->is_array() || x->as_array().size() != 2 || !x->as_array()[0].is_integer() ||
+        !x->as_array()[1].is_integer())
+      fail(k, key(k) + " is not [begin, end]",
+           "two integers [begin, end): 0-based frames, end exclusive, −1 = the motion's end");
+    const auto b = x->as_array()[0].as_integer();
+    const auto e = x->as_array()[1].as_integer();
+    if (b < 0) fail(k, fmt::format("{} begins at frame {}", key(k), b), "begin ≥ 0");
+    if (e != -1 && e <= b)
+      fail(k, fmt::format("{} = [{}, {}] is empty", key(k), b, e), "begin < end (or end = −1)");
+    return synth::FrameRange{b, e};
+  }
+  std::optional<std::vector<int>> int_list(const std::string& k) {
+    const TValue* x = find(k);
+    if (!x) return std::nullopt;
+    if (!x->is_array()) fail(k, key(k) + " is a " + type_name(*x), "an array of integers");
+    std::vector<int> out;
+    for (const auto& e : x->as_array()) {
+      if (!e.is_integer() || e.as_integer() < 0 || e.as_integer() > 1000000)
+        fail_at(e, key(k), key(k) + " holds a non-index", "component indices ≥ 0");
+      out.push_back(static_cast<int>(e.as_integer()));
+    }
+    return out;
+  }
+  const TValue* table(const std::string& k) {
+    const TValue* x = find(k);
+    if (x && !x->is_table()) fail(k, key(k) + " is a " + type_name(*x), "a table");
+    return x;
+  }
+  const toml::array* array(const std::string& k) {
+    const TValue* x = find(k);
+    if (!x) return nullptr;
+    if (!x->is_array()) fail(k, key(k) + " is a " + type_name(*x), "an array of tables");
+    return &x->as_array();
+  }
+
+  /// Rejects every key that was not read, naming the first (sorted) one.
+  void finish(const std::string& allowed) const {
+    std::vector<std::string> unknown;
+    for (const auto& [k, val] : v_.as_table())
+      if (!used_.count(k)) unknown.push_back(k);
+    if (unknown.empty()) return;
+    std::sort(unknown.begin(), unknown.end());
+    fail(unknown.front(), "unknown key '" + key(unknown.front()) + "'", "one of: " + allowed);
+  }
+
+ private:
+  const TValue& v_;
+  std::string prefix_;
+  std::string file_;
+  std::set<std::string> used_;
+};
+
+std::string resolve(const std::string& base, const std::string& path) {
+  if (path.empty()) return path;
+  const fs::path p(path);
+  if (p.is_absolute() || base.empty()) return p.lexically_normal().string();
+  return (fs::path(base) / p).lexically_normal().string();
+}
+
+ica::Nonlinearity parse_fun(const std::string& s) {
+  if (s == "logcosh") return ica::Nonlinearity::LogCosh;
+  if (s == "exp") return ica::Nonlinearity::Exp;
+  if (s == "cube") return ica::Nonlinearity::Cube;
+  throw UsageError("unknown fun '" + s + "' (expected logcosh, exp or cube)");
+}
+std::string fun_name(ica::Nonlinearity f) {
+  switch (f) {
+    case ica::Nonlinearity::LogCosh:
+      return "logcosh";
+    case ica::Nonlinearity::Exp:
+      return "exp";
+    case ica::Nonlinearity::Cube:
+      return "cube";
+  }
+  return "logcosh";
+}
+ica::Algorithm parse_algorithm(const std::string& s) {
+  if (s == "parallel") return ica::Algorithm::Parallel;
+  if (s == "deflation") return ica::Algorithm::Deflation;
+  throw UsageError("unknown algorithm '" + s + "' (expected parallel or deflation)");
+}
+
+void parse_generator(Reader& g, MotionSpec& m, const std::string& base) {
+  using synth::GeneratorKind;
+  synth::GenerateOptions& o = m.generate;
+  o.name = m.name;
+  o.kind = g.choice<GeneratorKind>("kind", synth::parse_generator_kind).value_or(o.kind);
+  o.amplitude = g.number_or("amplitude", o.amplitude);
+  o.period = g.number_or("period", o.period, 1e-6, 1e6);
+  o.wavelength = g.number_or("wavelength", o.wavelength, 0, 1e6);
+  o.direction = g.choice<synth::Axis>("direction", synth::parse_axis).value_or(o.direction);
+  o.along = g.choice<synth::Axis>("along", synth::parse_axis).value_or(o.along);
+  if (auto f = g.integer("frames", 1, 10000000)) {
+    o.frames = *f;
+    m.generate_frames_set = true;
+  }
+  if (auto f = g.number("fps", 1e-3, 1e5)) {
+    o.fps = *f;
+    m.generate_fps_set = true;
+  }
+  o.phase = g.number_or("phase", o.phase);
+  o.ramp = g.number_or("ramp", o.ramp, 0, 1e6);
+  m.mesh_of = g.string("mesh_of").value_or("");
+  if (auto p = g.string("mesh")) {
+    m.written_generate_mesh = *p;
+    m.generate_mesh = resolve(base, *p);
+  }
+  g.finish(
+      "kind, amplitude, period, wavelength, direction, along, frames, fps, phase, ramp, "
+      "mesh_of, mesh");
+  if (o.kind != GeneratorKind::Twist && o.direction == o.along)
+    g.fail("direction", "direction equals along (" + synth::to_string(o.along) + ")",
+           "a displacement direction across the cloth");
+}
+
+synth::EditSource parse_source(Reader& r, const Recipe& recipe, bool flat) {
+  synth::EditSource src;
+  const std::string name_key = flat ? "source" : "motion";
+  const auto name = r.string(name_key);
+  if (!name) r.fail(name_key, "missing " + r.key(name_key), "the name of a source motion");
+  src.motion = recipe.motion_index(*name);
+  if (src.motion < 0)
+    r.fail(name_key, "no motion named '" + *name + "'", "a name from [[motions]]");
+  src.frames = r.range(flat ? "source_frames" : "frames").value_or(synth::FrameRange{});
+  src.weight = r.number_or(flat ? "source_weight" : "weight", 1.0, 0, 1e12);
+  return src;
+}
+
+synth::EditSpec parse_edit(Reader& r, const Recipe& recipe) {
+  synth::EditSpec e;
+  const auto target = r.string("target");
+  if (!target) r.fail("target", "missing " + r.key("target"), "the name of the target motion");
+  e.target = recipe.motion_index(*target);
+  if (e.target < 0)
+    r.fail("target", "no motion named '" + *target + "'", "a name from [[motions]]");
+  e.target_frames = r.range("target_frames").value_or(synth::FrameRange{});
+  e.mode = r.choice<synth::EditMode>("mode", synth::parse_edit_mode).value_or(e.mode);
+  const bool flat = r.has("source");
+  const bool listed = r.has("sources");
+  if (flat && listed) r.fail("sources", "both source and sources are given", "one of them");
+  if (!flat && !listed) r.fail("source", "missing " + r.key("source"), "source or sources");
+  if (flat) {
+    e.sources.push_back(parse_source(r, recipe, true));
+  } else {
+    const toml::array* list = r.array("sources");
+    for (std::size_t k = 0; k < list->size(); ++k) {
+      Reader s((*list)[k], r.key("sources") + "[" + std::to_string(k) + "]", r.file());
+      e.sources.push_back(parse_source(s, recipe, false));
+      s.finish("motion, frames, weight");
+    }
+    if (e.sources.empty()) r.fail("sources", "sources is empty", "at least one source");
+  }
+  e.alpha = r.number("alpha");
+  e.beta = r.number("beta");
+  e.constrain = r.boolean("constrain").value_or(e.constrain);
+  synth::SelectionSpec& sel = e.selection;
+  sel.mode =
+      r.choice<synth::SelectionMode>("selection", synth::parse_selection_mode).value_or(sel.mode);
+  sel.p = r.number_or("p", sel.p, 1e-12, 1.0);
+  sel.measure = r.choice<synth::IntervalMeasure>("measure", synth::parse_interval_measure)
+                    .value_or(sel.measure);
+  sel.rank_on = r.choice<synth::RankOn>("rank_on", synth::parse_rank_on).value_or(sel.rank_on);
+  sel.split = r.integer("split", 0, 100000000).value_or(0);
+  if (auto c = r.int_list("components")) sel.components = *c;
+  if (sel.mode == synth::SelectionMode::Components && sel.components.empty())
+    r.fail("components", "selection = \"components\" without components",
+           "components = [i, j, …] (0-based component indices)");
+  e.mapping =
+      r.choice<synth::RangeMapping>("mapping", synth::parse_range_mapping).value_or(e.mapping);
+  e.symmetric = r.boolean("symmetric").value_or(false);
+  r.finish(
+      "target, target_frames, mode, source, source_frames, source_weight, sources, alpha, "
+      "beta, constrain, selection, p, measure, rank_on, split, components, mapping, symmetric");
+  // Everything but the motions' lengths can be checked now.
+  const std::vector<Index> unknown_lengths(recipe.motions.size(),
+                                           std::numeric_limits<Index>::max() / 4);
+  if (auto p = synth::find_edit_problem(unknown_lengths, -1, e)) {
+    std::string k = p->key;
+    if (k.rfind("selection.", 0) == 0) k = k.substr(10);
+    if (flat && k.rfind("sources[0].", 0) == 0) k = "source" + k.substr(10);
+    if (flat && k.rfind("sources[0]", 0) == 0) k = "source";
+    const std::string top = k.substr(0, k.find_first_of(".["));
+    r.fail(top, p->what, p->expected);
+  }
+  return e;
+}
+
+}  // namespace
+
+Recipe parse_recipe(const std::string& text, const std::string& file, const std::string& base_dir,
+                    const RecipeOverrides& overrides) {
+  TValue root;
+  try {
+    std::istringstream in(text);
+    root = toml::parse(in, file);
+  } catch (const toml::syntax_error& e) {
+    Location loc{.file = file};
+    if (e.location().line() > 0) loc.line = e.location().line();
+    std::string msg = e.what();
+    msg = msg.substr(0, msg.find('\n'));
+    if (msg.rfind("[error] ", 0) == 0) msg = msg.substr(8);
+    throw InputError(loc, "TOML syntax error: " + msg, "a valid TOML file");
+  } catch (const toml::exception& e) {
+    throw InputError({.file = file}, std::string("TOML error: ") + e.what(), "a valid TOML file");
+  }
+
+  Recipe recipe;
+  recipe.file = file;
+  Reader top(root, "", file);
+  recipe.name = top.string("name").value_or(fs::path(file).stem().string());
+  recipe.description = top.string("description").value_or("");
+  const std::string input_dir = top.string("input_dir").value_or("");
+  recipe.base_dir = !overrides.input_dir.empty() ? overrides.input_dir
+                    : !input_dir.empty()         ? resolve(base_dir, input_dir)
+                                                 : base_dir;
+  const std::string& base = recipe.base_dir;
+
+  // [[motions]]
+  const toml::array* motions = top.array("motions");
+  if (!motions || motions->empty())
+    top.fail("motions", "no [[motions]]", "at least two [[motions]] entries with a name");
+  for (std::size_t k = 0; k < motions->size(); ++k) {
+    Reader r((*motions)[k], "motions[" + std::to_string(k) + "]", file);
+    MotionSpec m;
+    const auto name = r.string("name");
+    if (!name || name->empty()) r.fail("name", "missing name", "name = \"…\" (unique)");
+    m.name = *name;
+    if (recipe.motion_index(m.name) >= 0)
+      r.fail("name", "motion name '" + m.name + "' is used twice", "unique names");
+    const int kinds = int(r.has("cache")) + int(r.has("scene")) + int(r.has("generate"));
+    if (kinds != 1)
+      r.fail(r.has("cache") ? "cache" : "name",
+             kinds == 0 ? "motion '" + m.name + "' has no source"
+                        : "motion '" + m.name + "' has more than one source",
+             "exactly one of cache, scene or generate");
+    if (r.has("cache")) {
+      m.kind = MotionSpec::Kind::Cache;
+      m.written_cache = *r.string("cache");
+      m.cache = resolve(base, m.written_cache);
+      m.written_mesh = r.string("mesh").value_or("");
+      m.mesh = resolve(base, m.written_mesh);
+      m.fps = r.number("fps", 1e-3, 1e5);
+      r.finish("name, cache, mesh, fps");
+    } else if (r.has("scene")) {
+      m.kind = MotionSpec::Kind::Scene;
+      m.written_scene = *r.string("scene");
+      m.scene = resolve(base, m.written_scene);
+      if (auto f = r.integer("frames", 2, 10000000)) m.frames = static_cast<int>(*f);
+      if (auto res = r.integer("resolution", 2, 100000)) m.resolution = static_cast<int>(*res);
+      if (overrides.scene_frames) m.frames = overrides.scene_frames;
+      if (overrides.scene_resolution) m.resolution = overrides.scene_resolution;
+      r.finish("name, scene, frames, resolution");
+    } else {
+      m.kind = MotionSpec::Kind::Generator;
+      Reader g(*r.table("generate"), r.key("generate"), file);
+      parse_generator(g, m, base);
+      if (m.generate_mesh.empty()) {
+        if (m.mesh_of.empty()) {
+          if (recipe.motions.empty())
+            g.fail("mesh_of", "a generated first motion needs a mesh",
+                   "mesh_of = \"NAME\" of an earlier motion, or mesh = \"rest.obj\"");
+          m.mesh_of = recipe.motions.front().name;
+        }
+        const int of = recipe.motion_index(m.mesh_of);
+        if (of < 0)
+          g.fail("mesh_of", "no earlier motion named '" + m.mesh_of + "'",
+                 "the name of a motion listed before this one");
+      }
+      r.finish("name, generate");
+    }
+    recipe.motions.push_back(std::move(m));
+  }
+
+  // [decompose]
+  if (const TValue* t = top.table("decompose")) {
+    Reader r(*t, "decompose", file);
+    recipe.decompose.domain =
+        r.choice<synth::Domain>("domain", synth::parse_domain).value_or(synth::Domain::Velocity);
+    ica::IcaOptions& ica = recipe.decompose.ica;
+    ica.components = static_cast<int>(r.integer("components", 0, 100000).value_or(0));
+    ica.variance = r.number_or("variance", ica.variance, 1e-9, 1.0);
+    ica.seed = static_cast<std::uint64_t>(
+        r.integer("seed", 0, std::numeric_limits<std::int64_t>::max()).value_or(1));
+    ica.max_iter = static_cast<int>(r.integer("max_iter", 1, 1000000).value_or(ica.max_iter));
+    ica.tol = r.number_or("tol", ica.tol, 1e-15, 1.0);
+    ica.restarts = static_cast<int>(r.integer("restarts", 1, 1000).value_or(ica.restarts));
+    ica.fun = r.choice<ica::Nonlinearity>("fun", parse_fun).value_or(ica.fun);
+    ica.algorithm = r.choice<ica::Algorithm>("algorithm", parse_algorithm).value_or(ica.algorithm);
+    r.finish("domain, components, variance, seed, max_iter, tol, restarts, fun, algorithm");
+  }
+  recipe.synthesis.reconstruct =
+      top.choice<synth::ReconstructMode>("reconstruct", synth::parse_reconstruct_mode)
+          .value_or(synth::ReconstructMode::Residual);
+
+  // [[edits]]
+  const toml::array* edits = top.array("edits");
+  if (!edits || edits->empty()) top.fail("edits", "no [[edits]]", "at least one [[edits]] entry");
+  for (std::size_t i = 0; i < edits->size(); ++i) {
+    Reader r((*edits)[i], "edits[" + std::to_string(i) + "]", file);
+    recipe.edits.push_back(parse_edit(r, recipe));
+  }
+
+  // [[outputs]]
+  if (const toml::array* outputs = top.array("outputs")) {
+    for (std::size_t i = 0; i < outputs->size(); ++i) {
+      Reader r((*outputs)[i], "outputs[" + std::to_string(i) + "]", file);
+      OutputSpec o;
+      o.motion = r.string("motion").value_or(recipe.motions[recipe.edits[0].target].name);
+      if (recipe.motion_index(o.motion) < 0)
+        r.fail("motion", "no motion named '" + o.motion + "'", "a name from [[motions]]");
+      const auto path = r.string("path");
+      if (!path || path->empty()) r.fail("path", "missing path", "path = \"out/NAME.pc2\"");
+      o.path = *path;
+      const std::string ext = fs::path(o.path).extension().string();
+      if (ext != ".pc2" && ext != ".mdd" && ext != ".npy" && ext != ".glb" && ext != ".obj")
+        r.fail("path", "unknown output format '" + ext + "'", ".pc2, .mdd, .npy, .glb or .obj");
+      r.finish("motion, path");
+      recipe.outputs.push_back(std::move(o));
+    }
+  }
+  if (const TValue* t = top.table("measures")) {
+    Reader r(*t, "measures", file);
+    recipe.ground_height = r.number_or("ground", 0.0);
+    r.finish("ground");
+  }
+  top.finish(
+      "name, description, input_dir, motions, decompose, reconstruct, edits, outputs, "
+      "measures");
+  return recipe;
+}
+
+Recipe load_recipe(const std::string& path, const RecipeOverrides& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, "cannot open the recipe");
+  std::stringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw IoError(path, "cannot read the recipe");
+  const std::string dir = fs::path(path).parent_path().string();
+  return parse_recipe(text.str(), path, dir.empty() ? "." : dir, overrides);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Formatting.
+
+namespace {
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string real(double v) { return fmt::format("{}", v); }  // shortest round-trip form
+
+std::string relative_to(const std::string& path, const std::string& dir) {
+  if (path.empty()) return path;
+  std::error_code ec;
+  const fs::path abs = fs::absolute(path, ec);
+  if (ec) return path;
+  const fs::path rel = abs.lexically_relative(fs::absolute(dir.empty() ? "." : dir, ec));
+  return rel.empty() ? abs.generic_string() : rel.generic_string();
+}
+
+std::string range_text(const synth::FrameRange& r) {
+  return fmt::format("[{}, {}]", r.begin, r.end);
+}
+
+}  // namespace
+
+std::string format_recipe(const Recipe& recipe, const std::string& dir) {
+  std::ostringstream out;
+  out << "# clothmix mixing recipe (docs/recipes.md)\n";
+  if (!recipe.name.empty()) out << "name = " << quoted(recipe.name) << "\n";
+  if (!recipe.description.empty()) out << "description = " << quoted(recipe.description) << "\n";
+  out << "reconstruct = " << quoted(synth::to_string(recipe.synthesis.reconstruct)) << "\n";
+  for (const MotionSpec& m : recipe.motions) {
+    out << "\n[[motions]]\nname = " << quoted(m.name) << "\n";
+    switch (m.kind) {
+      case MotionSpec::Kind::Cache:
+        out << "cache = " << quoted(relative_to(m.cache, dir)) << "\n";
+        if (!m.mesh.empty()) out << "mesh = " << quoted(relative_to(m.mesh, dir)) << "\n";
+        if (m.fps) out << "fps = " << real(*m.fps) << "\n";
+        break;
+      case MotionSpec::Kind::Scene:
+        out << "scene = " << quoted(relative_to(m.scene, dir)) << "\n";
+        if (m.frames) out << "frames = " << *m.frames << "\n";
+        if (m.resolution) out << "resolution = " << *m.resolution << "\n";
+        break;
+      case MotionSpec::Kind::Generator: {
+        const synth::GenerateOptions& g = m.generate;
+        out << "generate = { kind = " << quoted(synth::to_string(g.kind))
+            << ", amplitude = " << real(g.amplitude) << ", period = " << real(g.period)
+            << ", wavelength = " << real(g.wavelength)
+            << ", direction = " << quoted(synth::to_string(g.direction))
+            << ", along = " << quoted(synth::to_string(g.along)) << ", phase = " << real(g.phase)
+            << ", ramp = " << real(g.ramp);
+        if (m.generate_frames_set) out << ", frames = " << g.frames;
+        if (m.generate_fps_set) out << ", fps = " << real(g.fps);
+        if (!m.generate_mesh.empty())
+          out << ", mesh = " << quoted(relative_to(m.generate_mesh, dir));
+        else
+          out << ", mesh_of = " << quoted(m.mesh_of);
+        out << " }\n";
+        break;
+      }
+    }
+  }
+  const ica::IcaOptions& ica = recipe.decompose.ica;
+  out << "\n[decompose]\ndomain = " << quoted(synth::to_string(recipe.decompose.domain)) << "\n"
+      << "components = " << ica.components << "\nvariance = " << real(ica.variance) << "\n"
+      << "seed = " << ica.seed << "\nmax_iter = " << ica.max_iter << "\ntol = " << real(ica.tol)
+      << "\nrestarts = " << ica.restarts << "\nfun = " << quoted(fun_name(ica.fun)) << "\n"
+      << "algorithm = "
+      << quoted(ica.algorithm == ica::Algorithm::Parallel ? "parallel" : "deflation") << "\n";
+  for (const synth::EditSpec& e : recipe.edits) {
+    out << "\n[[edits]]\ntarget = " << quoted(recipe.motions.at(e.target).name) << "\n"
+        << "target_frames = " << range_text(e.target_frames) << "\n"
+        << "mode = " << quoted(synth::to_string(e.mode)) << "\n";
+    if (e.alpha) out << "alpha = " << real(*e.alpha) << "\n";
+    if (e.beta) out << "beta = " << real(*e.beta) << "\n";
+    out << "constrain = " << (e.constrain ? "true" : "false") << "\n"
+        << "selection = " << quoted(synth::to_string(e.selection.mode)) << "\n"
+        << "p = " << real(e.selection.p) << "\n"
+        << "measure = " << quoted(synth::to_string(e.selection.measure)) << "\n"
+        << "rank_on = " << quoted(synth::to_string(e.selection.rank_on)) << "\n"
+        << "split = " << e.selection.split << "\n";
+    if (!e.selection.components.empty()) {
+      out << "components = [";
+      for (std::size_t k = 0; k < e.selection.components.size(); ++k)
+        out << (k ? ", " : "") << e.selection.components[k];
+      out << "]\n";
+    }
+    out << "mapping = " << quoted(synth::to_string(e.mapping)) << "\n"
+        << "symmetric = " << (e.symmetric ? "true" : "false") << "\n";
+    out << "sources = [\n";
+    for (const synth::EditSource& s : e.sources) {
+      out << "  { motion = " << quoted(recipe.motions.at(s.motion).name)
+          << ", frames = " << range_text(s.frames) << ", weight = " << real(s.weight) << " },\n";
+    }
+    out << "]\n";
+  }
+  for (const OutputSpec& o : recipe.outputs)
+    out << "\n[[outputs]]\nmotion = " << quoted(o.motion) << "\npath = " << quoted(o.path) << "\n";
+  if (recipe.ground_height != 0)
+    out << "\n[measures]\nground = " << real(recipe.ground_height) << "\n";
+  return out.str();
+}
+
+void save_recipe(const Recipe& recipe, const std::string& path) {
+  const std::string dir = fs::path(path).parent_path().string();
+  const std::string text = format_recipe(recipe, dir.empty() ? "." : dir);
+  io::atomic_write(path, [&](std::ostream& os) { os << text; });
+}
+
+}  // namespace clothmix::app

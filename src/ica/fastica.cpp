@@ -1,0 +1,342 @@
+// FastICA (Hyvärinen 1999) on whitened data, restarts, and the assembly of A, W, s in the
+// original coordinates with a fixed order and sign (METHOD.md §3, eq. 3; docs/ica.md).
+#include "clothmix/ica/fastica.hpp"
+
+#include <fmt/format.h>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "clothmix/core/error.hpp"
+#include "clothmix/core/rng.hpp"
+#include "clothmix/ica/metrics.hpp"
+
+namespace clothmix::ica {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// The contrast G, its derivative g and g' for one nonlinearity.
+struct Contrast {
+  Nonlinearity fun;
+  double alpha;
+
+  double big_g(double u) const {
+    switch (fun) {
+      case Nonlinearity::LogCosh: {
+        const double t = std::abs(alpha * u);  // log cosh t = t + log1p(e^{−2t}) − log 2
+        return (t + std::log1p(std::exp(-2.0 * t)) - std::log(2.0)) / alpha;
+      }
+      case Nonlinearity::Exp:
+        return -std::exp(-0.5 * u * u);
+      case Nonlinearity::Cube:
+        return 0.25 * u * u * u * u;
+    }
+    return 0;
+  }
+
+  /// g(U) into gu and the row means of g'(U) into dg (U: k × N).
+  void apply(const Eigen::MatrixXd& u, Eigen::MatrixXd& gu, Eigen::VectorXd& dg) const {
+    const double inv_n = 1.0 / double(u.cols());
+    switch (fun) {
+      case Nonlinearity::LogCosh:
+        // tanh(αu) = 1 − 2 / (e^{2αu} + 1): Eigen vectorises exp for double, not tanh.
+        gu = (1.0 - 2.0 / ((2.0 * alpha * u.array()).exp() + 1.0)).matrix();
+        dg = (alpha * (1.0 - gu.array().square())).matrix().rowwise().sum() * inv_n;
+        break;
+      case Nonlinearity::Exp: {
+        const Eigen::ArrayXXd e = (-0.5 * u.array().square()).exp();
+        gu = (u.array() * e).matrix();
+        dg = ((1.0 - u.array().square()) * e).matrix().rowwise().sum() * inv_n;
+        break;
+      }
+      case Nonlinearity::Cube:
+        gu = u.array().cube().matrix();
+        dg = (3.0 * u.array().square()).matrix().rowwise().sum() * inv_n;
+        break;
+    }
+  }
+
+  /// E G(ν) for ν ~ N(0, 1), by composite Simpson quadrature on [−12, 12].
+  double gaussian_mean() const {
+    constexpr int kIntervals = 4800;
+    constexpr double kLo = -12.0, kHi = 12.0;
+    const double h = (kHi - kLo) / kIntervals;
+    const double c = 1.0 / std::sqrt(2.0 * 3.14159265358979323846);
+    double sum = 0;
+    for (int i = 0; i <= kIntervals; ++i) {
+      const double u = kLo + h * i;
+      const double wgt = (i == 0 || i == kIntervals) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+      sum += wgt * big_g(u) * c * std::exp(-0.5 * u * u);
+    }
+    return sum * h / 3.0;
+  }
+};
+
+/// (W Wᵀ)^{-1/2} W, the symmetric decorrelation.
+Eigen::MatrixXd sym_decorrelation(const Eigen::MatrixXd& w) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(w * w.transpose());
+  const Eigen::VectorXd d = es.eigenvalues().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  return es.eigenvectors() * d.asDiagonal() * es.eigenvectors().transpose() * w;
+}
+
+struct RunResult {
+  Eigen::MatrixXd w;
+  IcaRun run;
+};
+
+void cancel_check(const ProgressCallback& cb, int restart, int restarts, int it, int max_iter,
+                  double change) {
+  if (!cb) return;
+  const double f = (double(restart) + double(it) / double(max_iter)) / double(restarts);
+  report_progress(cb, {"fastica", std::min(1.0, f),
+                       fmt::format("run {}/{}, iteration {}, change {:.2e}", restart + 1, restarts,
+                                   it, change)});
+}
+
+RunResult run_parallel(const Eigen::MatrixXd& z, Eigen::MatrixXd w, const Contrast& c,
+                       const IcaOptions& o, int restart) {
+  const double inv_n = 1.0 / double(z.cols());
+  w = sym_decorrelation(w);
+  RunResult r;
+  Eigen::MatrixXd u, gu;
+  Eigen::VectorXd dg;
+  for (int it = 1; it <= o.max_iter; ++it) {
+    u.noalias() = w * z;
+    c.apply(u, gu, dg);
+    Eigen::MatrixXd w1 = gu * z.transpose() * inv_n - dg.asDiagonal() * w;
+    w1 = sym_decorrelation(w1);
+    const double change =
+        ((w1.cwiseProduct(w)).rowwise().sum().cwiseAbs().array() - 1.0).abs().maxCoeff();
+    w = std::move(w1);
+    r.run.iterations = it;
+    r.run.final_change = change;
+    if (it % 10 == 0) cancel_check(o.progress, restart, o.restarts, it, o.max_iter, change);
+    if (change < o.tol) {
+      r.run.converged = true;
+      break;
+    }
+  }
+  r.w = std::move(w);
+  return r;
+}
+
+RunResult run_deflation(const Eigen::MatrixXd& z, const Eigen::MatrixXd& w0, const Contrast& c,
+                        const IcaOptions& o, int restart) {
+  const Index a = z.rows();
+  const double inv_n = 1.0 / double(z.cols());
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(a, a);
+  RunResult r;
+  r.run.converged = true;
+  Eigen::MatrixXd u, gu;
+  Eigen::VectorXd dg;
+  for (Index j = 0; j < a; ++j) {
+    Eigen::RowVectorXd wj = w0.row(j);
+    auto project = [&](Eigen::RowVectorXd& v) {
+      for (Index k = 0; k < j; ++k) v -= v.dot(w.row(k)) * w.row(k);  // Gram–Schmidt
+      v /= v.norm();
+    };
+    project(wj);
+    bool conv = false;
+    int its = 0;
+    double change = 0;
+    for (int it = 1; it <= o.max_iter; ++it) {
+      u.noalias() = wj * z;
+      c.apply(u, gu, dg);
+      Eigen::RowVectorXd w1 = (gu * z.transpose()) * inv_n - dg(0) * wj;
+      project(w1);
+      change = std::abs(std::abs(w1.dot(wj)) - 1.0);
+      wj = w1;
+      its = it;
+      if (change < o.tol) {
+        conv = true;
+        break;
+      }
+    }
+    w.row(j) = wj;
+    r.run.iterations = std::max(r.run.iterations, its);
+    r.run.final_change = std::max(r.run.final_change, change);
+    r.run.converged = r.run.converged && conv;
+    cancel_check(o.progress, restart, o.restarts, int(j + 1) * o.max_iter / int(a), o.max_iter,
+                 change);
+  }
+  r.w = std::move(w);
+  return r;
+}
+
+Eigen::MatrixXd random_start(Index a, Rng rng) {
+  Eigen::MatrixXd w(a, a);
+  for (Index j = 0; j < a; ++j)
+    for (Index i = 0; i < a; ++i) w(i, j) = rng.normal();
+  return w;
+}
+
+Eigen::VectorXd negentropies(const Eigen::MatrixXd& s, const Contrast& c, double gauss_mean) {
+  Eigen::VectorXd j(s.rows());
+  for (Index i = 0; i < s.rows(); ++i) {
+    double sum = 0;
+    for (Index k = 0; k < s.cols(); ++k) sum += c.big_g(s(i, k));
+    const double d = sum / double(s.cols()) - gauss_mean;
+    j(i) = d * d;
+  }
+  return j;
+}
+
+void validate_options(const IcaOptions& o) {
+  if (o.max_iter < 1)
+    throw UsageError(fmt::format("ica: max_iter = {} (expected ≥ 1)", o.max_iter));
+  if (!(o.tol > 0)) throw UsageError(fmt::format("ica: tol = {} (expected > 0)", o.tol));
+  if (o.restarts < 1)
+    throw UsageError(fmt::format("ica: restarts = {} (expected ≥ 1)", o.restarts));
+  if (o.fun == Nonlinearity::LogCosh && !(o.logcosh_alpha >= 1 && o.logcosh_alpha <= 2))
+    throw UsageError(fmt::format("ica: logcosh alpha = {} (expected in [1, 2])", o.logcosh_alpha));
+}
+
+WhitenOptions whiten_options(const IcaOptions& o) {
+  WhitenOptions w;
+  w.components = o.components;
+  w.variance = o.variance;
+  w.route = o.route;
+  w.oversampling = o.oversampling;
+  w.power_iterations = o.power_iterations;
+  w.seed = o.seed;
+  w.rank_tolerance = o.rank_tolerance;
+  w.progress = o.progress;
+  return w;
+}
+
+IcaModel assemble(const Whitening& wh, const Eigen::MatrixXd& w_rot, IcaReport report) {
+  const Index a = w_rot.rows();
+  const double sqrt_n = std::sqrt(double(wh.z.cols()));
+  // Variance explained by component i: N ‖A_i‖² = Σ_k σ_k² W_r(i,k)².
+  const Eigen::VectorXd sigma2 = wh.singular.array().square();
+  const Eigen::VectorXd var = w_rot.array().square().matrix() * sigma2;
+  std::vector<Index> order(static_cast<std::size_t>(a));
+  std::iota(order.begin(), order.end(), Index{0});
+  std::stable_sort(order.begin(), order.end(), [&](Index i, Index j) { return var(i) > var(j); });
+  Eigen::MatrixXd wr(a, a);
+  std::vector<double> negentropy(static_cast<std::size_t>(a));
+  for (Index i = 0; i < a; ++i) {
+    wr.row(i) = w_rot.row(order[static_cast<std::size_t>(i)]);
+    negentropy[static_cast<std::size_t>(i)] =
+        report.negentropy[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])];
+  }
+  IcaModel model;
+  // A = U Σ W_rᵀ / √N (m × a).
+  model.mixing.noalias() = wh.basis * (wh.singular.asDiagonal() * wr.transpose() / sqrt_n);
+  // Sign: the entry of largest |A| in each column is positive.
+  for (Index i = 0; i < a; ++i) {
+    Index arg = 0;
+    model.mixing.col(i).cwiseAbs().maxCoeff(&arg);
+    if (model.mixing(arg, i) < 0) {
+      model.mixing.col(i) *= -1.0;
+      wr.row(i) *= -1.0;
+    }
+  }
+  // W = W_r diag(√N / σ) Uᵀ (a × m), s = W_r z (a × N).
+  model.unmixing.noalias() =
+      (wr * (sqrt_n * wh.singular.cwiseInverse()).asDiagonal()) * wh.basis.transpose();
+  model.sources.noalias() = wr * wh.z;
+  model.mean = wh.mean;
+  report.negentropy = std::move(negentropy);
+  report.component_variance.resize(static_cast<std::size_t>(a));
+  for (Index i = 0; i < a; ++i)
+    report.component_variance[static_cast<std::size_t>(i)] =
+        wh.total_ss > 0 ? var(order[static_cast<std::size_t>(i)]) / wh.total_ss : 0.0;
+  model.report = std::move(report);
+  return model;
+}
+
+template <typename Mat>
+IcaModel decompose_impl(const Mat& x, const IcaOptions& o) {
+  validate_options(o);
+  const auto t0 = Clock::now();
+  const Whitening wh = whiten(x, whiten_options(o));
+  IcaReport report;
+  report.seconds_whiten = seconds_since(t0);
+  report.components = int(wh.z.rows());
+  report.explained_variance = wh.explained;
+  report.whitening_route = wh.route;
+  report.rank = wh.rank;
+  const auto t1 = Clock::now();
+  const Eigen::MatrixXd w_rot = fastica_rotation(wh.z, o, report);
+  report.seconds_fastica = seconds_since(t1);
+  return assemble(wh, w_rot, std::move(report));
+}
+
+}  // namespace
+
+Eigen::MatrixXd fastica_rotation(const Eigen::Ref<const Eigen::MatrixXd>& z_in, const IcaOptions& o,
+                                 IcaReport& report) {
+  validate_options(o);
+  const Eigen::MatrixXd z = z_in;
+  const Index a = z.rows();
+  if (o.init == InitMode::Given && (o.w_init.rows() != a || o.w_init.cols() != a))
+    throw UsageError(fmt::format("ica: w_init is {} × {} (expected {} × {}, the component count)",
+                                 o.w_init.rows(), o.w_init.cols(), a, a));
+  const Contrast c{o.fun, o.logcosh_alpha};
+  const double gauss_mean = c.gaussian_mean();
+  std::vector<RunResult> results;
+  for (int r = 0; r < o.restarts; ++r) {
+    Eigen::MatrixXd w0;
+    if (r == 0 && o.init == InitMode::Identity)
+      w0 = Eigen::MatrixXd::Identity(a, a);
+    else if (r == 0 && o.init == InitMode::Given)
+      w0 = o.w_init;
+    else
+      w0 = random_start(a, Rng(o.seed).split(std::uint64_t(r) + 1));
+    RunResult res = o.algorithm == Algorithm::Parallel ? run_parallel(z, w0, c, o, r)
+                                                       : run_deflation(z, w0, c, o, r);
+    const Eigen::MatrixXd s = res.w * z;
+    res.run.total_negentropy = negentropies(s, c, gauss_mean).sum();
+    results.push_back(std::move(res));
+  }
+  // Keep the best total negentropy among converged runs (among all when none converged).
+  const bool any_converged = std::any_of(results.begin(), results.end(),
+                                         [](const RunResult& r) { return r.run.converged; });
+  std::size_t best = 0;
+  bool have = false;
+  for (std::size_t r = 0; r < results.size(); ++r) {
+    if (any_converged && !results[r].run.converged) continue;
+    if (!have || results[r].run.total_negentropy > results[best].run.total_negentropy) {
+      best = r;
+      have = true;
+    }
+  }
+  report.runs.clear();
+  report.restart_max_amari = 0;
+  for (std::size_t r = 0; r < results.size(); ++r) {
+    IcaRun run = results[r].run;
+    run.amari_to_kept =
+        r == best ? 0.0 : amari_index(Eigen::MatrixXd(results[best].w * results[r].w.transpose()));
+    report.restart_max_amari = std::max(report.restart_max_amari, run.amari_to_kept);
+    report.runs.push_back(run);
+  }
+  report.restarts = o.restarts;
+  report.kept_restart = int(best);
+  report.restarts_disagree = report.restart_max_amari > o.restart_tolerance;
+  const RunResult& kept = results[best];
+  report.iterations = kept.run.iterations;
+  report.final_change = kept.run.final_change;
+  report.converged = kept.run.converged;
+  const Eigen::VectorXd neg = negentropies(kept.w * z, c, gauss_mean);
+  report.negentropy.assign(neg.data(), neg.data() + neg.size());
+  report_progress(o.progress, {"fastica", 1.0, "done"});
+  return kept.w;
+}
+
+IcaModel decompose(const Eigen::Ref<const Eigen::MatrixXd>& x, const IcaOptions& options) {
+  return decompose_impl(x, options);
+}
+
+IcaModel decompose(const Eigen::Ref<const Eigen::MatrixXf>& x, const IcaOptions& options) {
+  return decompose_impl(x, options);
+}
+
+}  // namespace clothmix::ica

@@ -1,0 +1,117 @@
+#pragma once
+// Private: the assembled cloth system of one scene (rest data, sparsity pattern, constraints) and
+// one linearised backward-Euler step (Baraff & Witkin 1998 §5, eq. 15):
+//   (M − h ∂f/∂v − h² ∂f/∂x) Δv = h (f0 + h ∂f/∂x v0),
+// written with K = −∂f/∂x (definiteness-fixed, PSD) and D = −∂f/∂v (PSD) as
+//   A = M + h D + h² K,  b = h (f0 − h K v0).
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <string>
+#include <vector>
+
+#include "clothmix/mesh/topology.hpp"
+#include "clothmix/sim/energies.hpp"
+#include "clothmix/sim/mpcg.hpp"
+#include "clothmix/sim/scene.hpp"
+
+namespace clothmix::sim::detail {
+
+struct StepOutcome {
+  Points x, v;
+  Eigen::VectorXd dv;  // the solved velocity change (3N), for warm starts
+  std::vector<char> released;
+  int cg_iterations = 0;
+  bool cg_converged = false;
+  bool finite = true;
+  bool too_fast = false;
+  bool acceptable = false;
+  std::string problem;
+};
+
+class ClothSystem {
+ public:
+  explicit ClothSystem(const Scene& scene);
+
+  const Eigen::VectorXd& mass() const { return mass_; }
+  const mesh::Topology& topology() const { return topo_; }
+  Index vertex_count() const { return n_; }
+  /// Initial positions with pinned vertices at their path's offset at t = 0.
+  Points pinned_start_positions() const;
+  /// Air velocity at p and time t (mean wind plus seeded gusts).
+  Vec3 wind_at(const Vec3& p, double t) const;
+
+  /// Assembles A (3N × 3N, symmetric) and b (3N) at state (x, v), time t, step h.
+  /// Also returns the total force f0 (3N) when `f` is given.
+  void assemble(const Points& x, const Points& v, double t, double h,
+                Eigen::SparseMatrix<double>& A, Eigen::VectorXd& b,
+                Eigen::VectorXd* f = nullptr) const;
+  /// Filter constraints (pins, contacts) for a step from (x, v) at time t with step h.
+  Filter constraints(const Points& x, const Points& v, double t, double h,
+                     const std::vector<char>& released, std::vector<int>* contact_of = nullptr,
+                     std::vector<Vec3>* contact_normal = nullptr) const;
+  /// One step (no step-size control).
+  /// `guess` (3N, optional) warm-starts the CG.
+  StepOutcome step(const Points& x, const Points& v, double t, double h,
+                   const std::vector<char>& released, const Eigen::VectorXd* guess = nullptr) const;
+  /// Strain limiting (Provot 1995; Bridson et al. 2002): Gauss–Seidel sweeps that shorten every
+  /// edge stretched beyond (1 + limit) l0, moving vertices in inverse proportion to their mass
+  /// (pinned vertices do not move); edges compressed below (1 − limit) l0 are lengthened likewise
+  /// (cloth buckles rather than compresses). Returns the number of edges corrected in the first
+  /// sweep.
+  int limit_strain(Points& x, double limit, int sweeps) const;
+
+  double max_strain(const Points& x) const;
+  double min_collider_distance(const Points& x) const;
+  double kinetic_energy(const Points& v) const;
+  /// Total potential (elastic + gravity) energy, J.
+  double potential_energy(const Points& x) const;
+
+ private:
+  struct BlockRef {
+    std::array<int, 3> o;  // value offsets of rows 3a.. in columns 3b + c
+  };
+  void assemble_into_pattern(const Points& x, const Points& v, double t, double h,
+                             Eigen::VectorXd& b, Eigen::VectorXd* f,
+                             Eigen::SparseMatrix<double>* A) const;
+  void add_block(const BlockRef& ref, const Eigen::Ref<const Eigen::MatrixXd>& H, int r0, int c0,
+                 double* values) const;
+
+  Scene scene_;
+  Index n_ = 0;
+  mesh::Topology topo_;
+  Eigen::VectorXd mass_;
+  Eigen::VectorXd rest_lengths_;
+  std::vector<TriangleRest> tri_rest_;
+  std::vector<EdgeRest> edge_rest_;
+  std::vector<int> pinned_;  // per vertex: pin set index or −1
+  Points rest_positions_;    // initial V (pin anchors)
+  mutable Eigen::SparseMatrix<double> pattern_;
+  std::vector<BlockRef> diag_blocks_;
+  std::vector<BlockRef> tri_blocks_;   // 9 per triangle
+  std::vector<BlockRef> bend_blocks_;  // 16 per interior edge
+  struct GustMode {
+    double amplitude, frequency, phase;
+    Vec3 wave;       // spatial phase per metre (rad/m)
+    Vec3 direction;  // turbulence direction
+  };
+  std::vector<GustMode> gusts_;
+
+  // Sparse-Cholesky preconditioner of the filtered matrix S A S + (I − S), refreshed every
+  // `refactor_interval` steps, when h changes, or when the CG slows down.
+  struct BlockPos {
+    int i, j, p;  // block (i, j) starts at offset p within the columns of block column j
+  };
+  std::vector<BlockPos> all_blocks_;
+  void refresh_preconditioner(const Eigen::SparseMatrix<double>& A, const Filter& flt,
+                              double h) const;
+  mutable Eigen::SparseMatrix<double> tilde_;
+  mutable Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>> chol_;
+  mutable bool chol_analyzed_ = false;
+  mutable bool chol_valid_ = false;
+  mutable double chol_h_ = 0;
+  mutable int chol_age_ = 0;
+  mutable int last_iterations_ = 0;
+};
+
+}  // namespace clothmix::sim::detail

@@ -1,0 +1,121 @@
+// The JSON sidecar of a simulation run: parameters, per-frame statistics and timings.
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "clothmix/io/atomic_write.hpp"
+#include "clothmix/sim/simulator.hpp"
+
+namespace clothmix::sim {
+
+namespace {
+
+nlohmann::json vec(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+nlohmann::json finite_or_null(double d) {
+  return std::isfinite(d) ? nlohmann::json(d) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+std::string sidecar_json(const Scene& scene, const SimResult& result,
+                         const std::string& cache_path) {
+  using nlohmann::json;
+  json j;
+  j["generator"] = "clothmix simulate";
+  j["scene"] = {{"name", scene.name},
+                {"source", scene.source},
+                {"vertices", scene.mesh.vertex_count()},
+                {"triangles", scene.mesh.triangle_count()},
+                {"fps", scene.fps},
+                {"frames", scene.frames},
+                {"steps_per_frame", scene.steps_per_frame},
+                {"seed", scene.seed},
+                {"gravity", vec(scene.gravity)}};
+  if (!cache_path.empty()) j["cache"] = cache_path;
+  const auto& m = scene.material;
+  j["material"] = {{"name", m.name},
+                   {"density_kg_m2", m.density},
+                   {"stretch_stiffness_N_m", m.stretch_stiffness},
+                   {"shear_stiffness_N_m", m.shear_stiffness},
+                   {"bend_stiffness_N_m", m.bend_stiffness},
+                   {"stretch_damping_s", m.stretch_damping},
+                   {"shear_damping_s", m.shear_damping},
+                   {"bend_damping_s", m.bend_damping},
+                   {"strain_limit", m.strain_limit},
+                   {"max_strain", m.max_strain}};
+  j["pins"] = json::array();
+  for (const auto& p : scene.pins)
+    j["pins"].push_back({{"vertices", p.vertices.size()}, {"animated", !p.path.is_static()}});
+  j["colliders"] = json::array();
+  for (const auto& c : scene.colliders) {
+    json cj;
+    switch (c.type) {
+      case ColliderType::Ground:
+        cj = {{"type", "ground"}, {"height", c.height}};
+        break;
+      case ColliderType::Sphere:
+        cj = {{"type", "sphere"}, {"center", vec(c.center)}, {"radius", c.radius}};
+        break;
+      case ColliderType::Capsule:
+        cj = {{"type", "capsule"}, {"a", vec(c.center)}, {"b", vec(c.end)}, {"radius", c.radius}};
+        break;
+    }
+    cj["friction"] = c.friction;
+    j["colliders"].push_back(cj);
+  }
+  const auto& w = scene.wind;
+  j["wind"] = {{"velocity", vec(w.velocity)},        {"air_density", w.air_density},
+               {"drag_normal", w.drag_normal},       {"drag_tangential", w.drag_tangential},
+               {"gust_amplitude", w.gust_amplitude}, {"gust_frequency", w.gust_frequency},
+               {"turbulence", w.turbulence},         {"seed", w.seed}};
+  const auto& s = scene.solver;
+  j["solver"] = {{"integrator", "linearised backward Euler (Baraff-Witkin 1998)"},
+                 {"linear_solver", s.preconditioner == PreconditionerType::IncompleteCholesky
+                                       ? "filtered PCG, incomplete-Cholesky preconditioner"
+                                       : "filtered PCG, 3x3 block-Jacobi"},
+                 {"refactor_interval", s.refactor_interval},
+                 {"cg_tolerance", s.cg_tolerance},
+                 {"cg_max_iterations", s.cg_max_iterations},
+                 {"max_halvings", s.max_halvings},
+                 {"thickness", s.thickness},
+                 {"max_speed", s.max_speed},
+                 {"strain_limit_sweeps", s.strain_limit_sweeps},
+                 {"self_collision", s.self_collision}};
+  json frames = json::array();
+  long total_steps = 0, total_cg = 0;
+  double max_strain = 0, min_dist = HUGE_VAL;
+  for (const auto& f : result.frames) {
+    frames.push_back({{"steps", f.steps},
+                      {"retries", f.retries},
+                      {"cg_iterations", f.cg_iterations},
+                      {"max_strain", f.max_strain},
+                      {"min_collider_distance", finite_or_null(f.min_collider_distance)},
+                      {"kinetic_energy", f.kinetic_energy},
+                      {"seconds", f.seconds}});
+    total_steps += f.steps;
+    total_cg += f.cg_iterations;
+    max_strain = std::max(max_strain, f.max_strain);
+    min_dist = std::min(min_dist, f.min_collider_distance);
+  }
+  const auto nf = static_cast<double>(std::max<std::size_t>(1, result.frames.size() - 1));
+  j["summary"] = {{"frames_written", result.motion.X.cols()},
+                  {"total_seconds", result.seconds},
+                  {"seconds_per_frame", result.seconds / nf},
+                  {"steps", total_steps},
+                  {"cg_iterations", total_cg},
+                  {"max_strain", max_strain},
+                  {"min_collider_distance", finite_or_null(min_dist)},
+                  {"diverged", result.diverged}};
+  if (result.diverged)
+    j["summary"]["divergence"] = {{"frame", result.diverged_frame},
+                                  {"cause", result.divergence_cause}};
+  j["frames"] = frames;
+  return j.dump(1);
+}
+
+void write_sidecar_json(const std::string& path, const Scene& scene, const SimResult& result,
+                        const std::string& cache_path) {
+  const std::string text = sidecar_json(scene, result, cache_path);
+  io::atomic_write(path, [&](std::ostream& out) { out << text << '\n'; });
+}
+
+}  // namespace clothmix::sim

@@ -1,0 +1,182 @@
+#include "clothmix/sim/simulator.hpp"
+
+#include <fmt/format.h>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+#include "clothmix/core/assert.hpp"
+#include "clothmix/core/error.hpp"
+#include "clothmix/core/rng.hpp"
+#include "clothmix/mesh/measures.hpp"
+#include "clothmix/mesh/topology.hpp"
+#include "clothmix/sim/energies.hpp"
+#include "clothmix/sim/mpcg.hpp"
+#include "sim/detail/system.hpp"
+
+namespace clothmix::sim {
+
+struct ClothSimulator::Impl {
+  Scene scene;
+  detail::ClothSystem system;
+  Points x, v;
+  double t = 0;
+  int frame = 0;
+  std::vector<char> released;  // contact released after pulling (per vertex)
+  Eigen::VectorXd accel;       // last Δv / h, warm start of the next CG
+
+  explicit Impl(const Scene& s) : scene(s), system(s) {
+    x = system.pinned_start_positions();
+    const Index n = x.cols();
+    if (s.initial_velocity.cols() == n) {
+      v = s.initial_velocity;
+    } else {
+      v = Points::Zero(3, n);
+    }
+    released.assign(static_cast<std::size_t>(n), 0);
+  }
+};
+
+ClothSimulator::ClothSimulator(const Scene& scene) {
+  validate(scene);
+  impl_ = std::make_unique<Impl>(scene);
+}
+ClothSimulator::~ClothSimulator() = default;
+ClothSimulator::ClothSimulator(ClothSimulator&&) noexcept = default;
+ClothSimulator& ClothSimulator::operator=(ClothSimulator&&) noexcept = default;
+
+const Points& ClothSimulator::positions() const { return impl_->x; }
+const Points& ClothSimulator::velocities() const { return impl_->v; }
+double ClothSimulator::time() const { return impl_->t; }
+int ClothSimulator::frame() const { return impl_->frame; }
+const Eigen::VectorXd& ClothSimulator::vertex_masses() const { return impl_->system.mass(); }
+
+FrameStats ClothSimulator::current_stats() const {
+  FrameStats st;
+  st.max_strain = impl_->system.max_strain(impl_->x);
+  st.min_collider_distance = impl_->system.min_collider_distance(impl_->x);
+  st.kinetic_energy = impl_->system.kinetic_energy(impl_->v);
+  return st;
+}
+
+ClothSimulator::StepReport ClothSimulator::step_once(double h) {
+  Impl& s = *impl_;
+  const auto r = s.system.step(s.x, s.v, s.t, h, s.released);
+  StepReport out;
+  out.cg_iterations = r.cg_iterations;
+  out.cg_converged = r.cg_converged;
+  out.acceptable = r.acceptable;
+  out.problem = r.problem;
+  s.x = r.x;
+  s.v = r.v;
+  s.released = r.released;
+  s.t += h;
+  return out;
+}
+
+FrameStats ClothSimulator::step() {
+  Impl& s = *impl_;
+  const auto start = std::chrono::steady_clock::now();
+  FrameStats st;
+  const double frame_time = 1.0 / s.scene.fps;
+  const int steps = s.scene.steps_per_frame;
+  const int max_depth = s.scene.solver.max_halvings;
+  const int frame_index = s.frame + 1;
+  // Recursive step halving: a rejected step is redone as two half steps.
+  std::function<void(double, int)> advance = [&](double h, int depth) {
+    const Points x0 = s.x, v0 = s.v;
+    const double t0 = s.t;
+    const auto released0 = s.released;
+    const Eigen::VectorXd guess = s.accel.size() ? Eigen::VectorXd(s.accel * h) : Eigen::VectorXd();
+    const auto r = s.system.step(s.x, s.v, s.t, h, s.released, s.accel.size() ? &guess : nullptr);
+    st.cg_iterations += r.cg_iterations;
+    const bool fatal = !r.finite || r.too_fast;
+    if (r.acceptable) {
+      s.x = r.x;
+      s.v = r.v;
+      s.released = r.released;
+      s.accel = r.dv / h;
+      s.t = t0 + h;
+      ++st.steps;
+      return;
+    }
+    if (depth >= max_depth) {
+      if (!fatal && r.cg_converged) {
+        // Strain or contact slightly over the limit at the smallest step: accept (the check is a
+        // step-size criterion, not a failure).
+        s.x = r.x;
+        s.v = r.v;
+        s.released = r.released;
+        s.t = t0 + h;
+        ++st.steps;
+        return;
+      }
+      throw SimulationDiverged(frame_index,
+                               fmt::format("step size {:.3g} s below the floor: {}", h, r.problem));
+    }
+    ++st.retries;
+    s.x = x0;
+    s.v = v0;
+    s.t = t0;
+    s.released = released0;
+    advance(0.5 * h, depth + 1);
+    advance(0.5 * h, depth + 1);
+  };
+  // Sub-steps aim at absolute times so rounding never accumulates; s.t stays the time the last
+  // accepted step evaluated pins and colliders at, so time() is the time of positions().
+  for (int k = 0; k < steps; ++k) {
+    const double t_target = (frame_index - 1) * frame_time + (k + 1) * frame_time / steps;
+    advance(t_target - s.t, 0);
+  }
+  s.frame = frame_index;
+  const FrameStats cur = current_stats();
+  st.max_strain = cur.max_strain;
+  st.min_collider_distance = cur.min_collider_distance;
+  st.kinetic_energy = cur.kinetic_energy;
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return st;
+}
+
+SimResult simulate(const Scene& scene, const SimulateOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  ClothSimulator sim(scene);
+  SimResult res;
+  const Index n = sim.positions().cols();
+  res.motion.mesh = scene.mesh;
+  res.motion.fps = scene.fps;
+  res.motion.start_frame = 0;
+  res.motion.name = scene.name;
+  res.motion.X.resize(3 * n, scene.frames);
+  res.motion.X.col(0) = Eigen::Map<const Eigen::VectorXd>(sim.positions().data(), 3 * n);
+  res.frames.push_back(sim.current_stats());
+  int done = 1;
+  for (int f = 1; f < scene.frames; ++f) {
+    FrameStats st;
+    try {
+      st = sim.step();
+    } catch (const SimulationDiverged& e) {
+      if (!options.keep_partial) throw;
+      res.diverged = true;
+      res.diverged_frame = e.frame();
+      res.divergence_cause = e.cause();
+      break;
+    }
+    res.motion.X.col(f) = Eigen::Map<const Eigen::VectorXd>(sim.positions().data(), 3 * n);
+    res.frames.push_back(st);
+    done = f + 1;
+    report_progress(options.progress,
+                    ProgressEvent{"simulate", static_cast<double>(f) / (scene.frames - 1),
+                                  fmt::format("frame {}/{}, {} steps, {} CG its, strain {:.2f}%", f,
+                                              scene.frames - 1, st.steps, st.cg_iterations,
+                                              100 * st.max_strain)});
+  }
+  if (done < scene.frames) res.motion.X.conservativeResize(Eigen::NoChange, done);
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
+}  // namespace clothmix::sim

@@ -1,0 +1,602 @@
+#include "sim/detail/system.hpp"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "clothmix/core/assert.hpp"
+#include "clothmix/core/error.hpp"
+#include "clothmix/core/rng.hpp"
+#include "clothmix/mesh/measures.hpp"
+
+namespace clothmix::sim::detail {
+
+namespace {
+
+Eigen::Vector2d rest_uv(const mesh::TriMesh& m, int i) { return m.uv.col(i); }
+
+// Rest (u,v) of a triangle from its 3D rest positions, in the triangle's own plane.
+std::array<Eigen::Vector2d, 3> flatten(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
+  const Vec3 e1 = p1 - p0, e2 = p2 - p0;
+  const Vec3 ax = e1.normalized();
+  const Vec3 nrm = e1.cross(e2).normalized();
+  const Vec3 ay = nrm.cross(ax);
+  return {Eigen::Vector2d(0, 0), Eigen::Vector2d(e1.norm(), 0),
+          Eigen::Vector2d(e2.dot(ax), e2.dot(ay))};
+}
+
+}  // namespace
+
+ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
+  const auto& m = scene_.mesh;
+  n_ = m.vertex_count();
+  topo_ = mesh::build_topology(m.F, n_);
+  rest_positions_ = m.V;
+  const bool uv = m.has_uv();
+  const Index nt = m.triangle_count();
+
+  // Triangle rest data and lumped masses (ρ a / 3 per vertex).
+  mass_ = Eigen::VectorXd::Zero(n_);
+  tri_rest_.resize(static_cast<std::size_t>(nt));
+  for (Index t = 0; t < nt; ++t) {
+    const int i0 = m.F(0, t), i1 = m.F(1, t), i2 = m.F(2, t);
+    TriangleRest r;
+    try {
+      if (uv) {
+        r = triangle_rest(rest_uv(m, i0), rest_uv(m, i1), rest_uv(m, i2));
+      } else {
+        const auto q = flatten(m.V.col(i0), m.V.col(i1), m.V.col(i2));
+        r = triangle_rest(q[0], q[1], q[2]);
+      }
+    } catch (const InternalError&) {
+      throw InputError(Location{scene_.source, {}, {}, "cloth"},
+                       fmt::format("triangle {} has zero rest area", t),
+                       "non-degenerate triangles");
+    }
+    tri_rest_[static_cast<std::size_t>(t)] = r;
+    const double mv = scene_.material.density * r.area / 3.0;
+    mass_(i0) += mv;
+    mass_(i1) += mv;
+    mass_(i2) += mv;
+  }
+  for (Index i = 0; i < n_; ++i) {
+    if (!(mass_(i) > 0)) mass_(i) = 1e-6;  // isolated vertex: keep the system definite
+  }
+
+  // Rest edge lengths.
+  const Index ne = topo_.edges.cols();
+  rest_lengths_.resize(ne);
+  for (Index e = 0; e < ne; ++e) {
+    const int a = topo_.edges(0, e), b = topo_.edges(1, e);
+    rest_lengths_(e) = uv ? (m.uv.col(a) - m.uv.col(b)).norm() : (m.V.col(a) - m.V.col(b)).norm();
+    if (!(rest_lengths_(e) > 0)) rest_lengths_(e) = 1e-9;
+  }
+
+  // Bending rest data.
+  edge_rest_.resize(topo_.interior.size());
+  for (std::size_t k = 0; k < topo_.interior.size(); ++k) {
+    const auto& ie = topo_.interior[k];
+    const double el =
+        uv ? (m.uv.col(ie.v0) - m.uv.col(ie.v1)).norm() : (m.V.col(ie.v0) - m.V.col(ie.v1)).norm();
+    const double a = tri_rest_[static_cast<std::size_t>(ie.t0)].area +
+                     tri_rest_[static_cast<std::size_t>(ie.t1)].area;
+    Vec12 x;
+    x << m.V.col(ie.v0), m.V.col(ie.v1), m.V.col(ie.o0), m.V.col(ie.o1);
+    edge_rest_[k].weight = 3.0 * el * el / a;
+    edge_rest_[k].rest_angle = dihedral_angle(x);
+  }
+
+  // Pins.
+  pinned_.assign(static_cast<std::size_t>(n_), -1);
+  for (std::size_t p = 0; p < scene_.pins.size(); ++p)
+    for (int vi : scene_.pins[p].vertices)
+      pinned_[static_cast<std::size_t>(vi)] = static_cast<int>(p);
+
+  // Sparsity pattern: every vertex pair in a triangle or a bending stencil, as full 3×3 blocks.
+  std::vector<std::vector<int>> nbr(static_cast<std::size_t>(n_));
+  for (Index i = 0; i < n_; ++i) nbr[static_cast<std::size_t>(i)].push_back(static_cast<int>(i));
+  const auto link = [&](int a, int b) {
+    nbr[static_cast<std::size_t>(a)].push_back(b);
+    nbr[static_cast<std::size_t>(b)].push_back(a);
+  };
+  for (Index t = 0; t < nt; ++t)
+    for (int a = 0; a < 3; ++a) link(m.F(a, t), m.F((a + 1) % 3, t));
+  for (const auto& ie : topo_.interior) link(ie.o0, ie.o1);
+  Index nnz = 0;
+  for (auto& l : nbr) {
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+    nnz += 9 * static_cast<Index>(l.size());
+  }
+  pattern_.resize(3 * n_, 3 * n_);
+  pattern_.resizeNonZeros(nnz);
+  {
+    int* outer = pattern_.outerIndexPtr();
+    int* inner = pattern_.innerIndexPtr();
+    int pos = 0;
+    for (Index j = 0; j < n_; ++j)
+      for (int c = 0; c < 3; ++c) {
+        outer[3 * j + c] = pos;
+        for (int i : nbr[static_cast<std::size_t>(j)])
+          for (int r = 0; r < 3; ++r) inner[pos++] = 3 * i + r;
+      }
+    outer[3 * n_] = pos;
+    std::fill(pattern_.valuePtr(), pattern_.valuePtr() + nnz, 0.0);
+  }
+  const auto ref = [&](int a, int b) {
+    BlockRef br{};
+    for (int c = 0; c < 3; ++c) {
+      const int col = 3 * b + c;
+      const int* begin = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col];
+      const int* end = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col + 1];
+      const int* it = std::lower_bound(begin, end, 3 * a);
+      CLOTHMIX_ASSERT(it != end && *it == 3 * a, "pattern lookup");
+      br.o[static_cast<std::size_t>(c)] = static_cast<int>(it - pattern_.innerIndexPtr());
+    }
+    return br;
+  };
+  diag_blocks_.resize(static_cast<std::size_t>(n_));
+  for (Index i = 0; i < n_; ++i)
+    diag_blocks_[static_cast<std::size_t>(i)] = ref(static_cast<int>(i), static_cast<int>(i));
+  tri_blocks_.resize(static_cast<std::size_t>(9 * nt));
+  for (Index t = 0; t < nt; ++t)
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        tri_blocks_[static_cast<std::size_t>(9 * t + 3 * a + b)] = ref(m.F(a, t), m.F(b, t));
+  bend_blocks_.resize(16 * topo_.interior.size());
+  for (std::size_t k = 0; k < topo_.interior.size(); ++k) {
+    const auto& ie = topo_.interior[k];
+    const int idx[4] = {ie.v0, ie.v1, ie.o0, ie.o1};
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) bend_blocks_[16 * k + 4 * a + b] = ref(idx[a], idx[b]);
+  }
+
+  // Every 3×3 block of the pattern, for the preconditioner.
+  for (Index j = 0; j < n_; ++j) {
+    const int begin = pattern_.outerIndexPtr()[3 * j];
+    const int end = pattern_.outerIndexPtr()[3 * j + 1];
+    for (int k = begin; k < end; k += 3) {
+      all_blocks_.push_back({pattern_.innerIndexPtr()[k] / 3, static_cast<int>(j), k - begin});
+    }
+  }
+
+  // Gust modes: frozen turbulence convected with the mean wind, seeded.
+  Rng rng(scene_.wind.seed);
+  const auto& w = scene_.wind;
+  const double speed = w.velocity.norm();
+  const Vec3 dir = speed > 0 ? Vec3(w.velocity / speed) : Vec3::UnitX();
+  const double conv = std::max(speed, 1.0);
+  const int modes = 6;
+  double norm2 = 0;
+  for (int k = 0; k < modes; ++k) {
+    GustMode g{};
+    g.amplitude = 0.5 + rng.uniform();
+    g.frequency = w.gust_frequency * std::pow(2.0, rng.uniform(-1.0, 1.5));
+    g.phase = rng.uniform(0, 2 * std::numbers::pi);
+    Vec3 trans(rng.normal(), rng.normal(), rng.normal());
+    trans -= trans.dot(dir) * dir;
+    const double k_along = 2 * std::numbers::pi * g.frequency / conv;
+    g.wave = k_along * dir + 0.5 * k_along * trans;
+    Vec3 d(rng.normal(), rng.normal(), rng.normal());
+    g.direction = d.normalized();
+    norm2 += g.amplitude * g.amplitude;
+    gusts_.push_back(g);
+  }
+  for (auto& g : gusts_) g.amplitude /= std::sqrt(norm2 / 2.0);  // RMS of Σ a sin ≈ 1
+}
+
+Points ClothSystem::pinned_start_positions() const {
+  Points x = rest_positions_;
+  for (const auto& p : scene_.pins) {
+    const Vec3 off = p.path.offset(0.0);
+    for (int vi : p.vertices) x.col(vi) = rest_positions_.col(vi) + off;
+  }
+  return x;
+}
+
+Vec3 ClothSystem::wind_at(const Vec3& p, double t) const {
+  const auto& w = scene_.wind;
+  if (w.gust_amplitude == 0 && w.turbulence == 0) return w.velocity;
+  const double speed = w.velocity.norm();
+  double g = 0;
+  Vec3 turb = Vec3::Zero();
+  for (const auto& m : gusts_) {
+    const double s = std::sin(2 * std::numbers::pi * m.frequency * t - m.wave.dot(p) + m.phase);
+    g += m.amplitude * s;
+    turb += m.amplitude *
+            std::cos(2 * std::numbers::pi * m.frequency * t - m.wave.dot(p) + 1.7 * m.phase) *
+            m.direction;
+  }
+  return w.velocity * (1.0 + w.gust_amplitude * g) + w.turbulence * speed * turb;
+}
+
+void ClothSystem::add_block(const BlockRef& ref, const Eigen::Ref<const Eigen::MatrixXd>& H, int r0,
+                            int c0, double* values) const {
+  for (int c = 0; c < 3; ++c) {
+    double* col = values + ref.o[static_cast<std::size_t>(c)];
+    col[0] += H(r0, c0 + c);
+    col[1] += H(r0 + 1, c0 + c);
+    col[2] += H(r0 + 2, c0 + c);
+  }
+}
+
+void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double t, double h,
+                                        Eigen::VectorXd& b, Eigen::VectorXd* f_out,
+                                        Eigen::SparseMatrix<double>* A_out) const {
+  const auto& m = scene_.mesh;
+  const auto& mat = scene_.material;
+  const auto& w = scene_.wind;
+  const bool air = w.air_density > 0 && (w.drag_normal > 0 || w.drag_tangential > 0);
+  Eigen::Map<Eigen::VectorXd> values(pattern_.valuePtr(), pattern_.nonZeros());
+  values.setZero();
+  double* val = pattern_.valuePtr();
+  b = Eigen::VectorXd::Zero(3 * n_);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n_);
+  const double h2 = h * h;
+  for (Index i = 0; i < n_; ++i) {
+    const auto& br = diag_blocks_[static_cast<std::size_t>(i)];
+    for (int c = 0; c < 3; ++c) val[br.o[static_cast<std::size_t>(c)] + c] += mass_(i);
+    f.segment<3>(3 * i) += mass_(i) * scene_.gravity;
+  }
+  const Index nt = m.triangle_count();
+  Vec9 xl, vl;
+  Mat9 Al;
+  Vec9 fl;
+  for (Index t_i = 0; t_i < nt; ++t_i) {
+    const int idx[3] = {m.F(0, t_i), m.F(1, t_i), m.F(2, t_i)};
+    for (int a = 0; a < 3; ++a) {
+      xl.segment<3>(3 * a) = x.col(idx[a]);
+      vl.segment<3>(3 * a) = v.col(idx[a]);
+    }
+    const auto& rest = tri_rest_[static_cast<std::size_t>(t_i)];
+    const auto st = stretch_energy(xl, rest, mat.stretch_stiffness, HessianMode::Definite);
+    const auto sh = shear_energy(xl, rest, mat.shear_stiffness, HessianMode::Definite);
+    Mat9 K = st.hessian + sh.hessian;
+    fl = -st.gradient - sh.gradient;
+    Mat9 D = Mat9::Zero();
+    if (mat.stretch_damping > 0) {
+      const auto d = condition_damping(stretch_conditions(xl, rest), vl,
+                                       mat.stretch_damping * mat.stretch_stiffness);
+      fl += d.force;
+      D -= d.dforce_dv;
+    }
+    if (mat.shear_damping > 0) {
+      const auto d = condition_damping(shear_conditions(xl, rest), vl,
+                                       mat.shear_damping * mat.shear_stiffness);
+      fl += d.force;
+      D -= d.dforce_dv;
+    }
+    if (air) {
+      const Vec3 c = (xl.segment<3>(0) + xl.segment<3>(3) + xl.segment<3>(6)) / 3.0;
+      const auto wr =
+          wind_force(xl, vl, wind_at(c, t), w.air_density, w.drag_normal, w.drag_tangential);
+      fl += wr.force;
+      D -= wr.dforce_dv;
+    }
+    Al = h2 * K + h * D;
+    const Vec9 bl = h * fl - h2 * (K * vl);
+    for (int a = 0; a < 3; ++a) {
+      b.segment<3>(3 * idx[a]) += bl.segment<3>(3 * a);
+      f.segment<3>(3 * idx[a]) += fl.segment<3>(3 * a);
+      for (int bb = 0; bb < 3; ++bb)
+        add_block(tri_blocks_[static_cast<std::size_t>(9 * t_i + 3 * a + bb)], Al, 3 * a, 3 * bb,
+                  val);
+    }
+  }
+  Vec12 xe, ve;
+  for (std::size_t k = 0; k < topo_.interior.size(); ++k) {
+    const auto& ie = topo_.interior[k];
+    const int idx[4] = {ie.v0, ie.v1, ie.o0, ie.o1};
+    for (int a = 0; a < 4; ++a) {
+      xe.segment<3>(3 * a) = x.col(idx[a]);
+      ve.segment<3>(3 * a) = v.col(idx[a]);
+    }
+    const auto cond = bend_conditions(xe, edge_rest_[k]);
+    const double kb = mat.bend_stiffness;
+    // E = ½ k C², definite Hessian k ∇C ∇Cᵀ (the same as bend_energy(..., Definite)).
+    const Vec12 grad = kb * cond.c(0) * cond.dc.transpose();
+    const Mat12 K = kb * cond.dc.transpose() * cond.dc;
+    Vec12 fe = -grad;
+    const double kd = mat.bend_damping * kb;
+    // Condition damping: force −k_d ∇C (∇C·v), Jacobian −k_d ∇C∇Cᵀ = −(k_d/k) K.
+    fe -= kd * cond.dc.transpose() * (cond.dc * ve);
+    const double scale = h2 + h * mat.bend_damping;
+    const Vec12 be = h * fe - h2 * (K * ve);
+    for (int a = 0; a < 4; ++a) {
+      b.segment<3>(3 * idx[a]) += be.segment<3>(3 * a);
+      f.segment<3>(3 * idx[a]) += fe.segment<3>(3 * a);
+      for (int bb = 0; bb < 4; ++bb) {
+        const auto& br =
+            bend_blocks_[16 * k + 4 * static_cast<std::size_t>(a) + static_cast<std::size_t>(bb)];
+        for (int c = 0; c < 3; ++c) {
+          double* col = val + br.o[static_cast<std::size_t>(c)];
+          for (int r = 0; r < 3; ++r) col[r] += scale * K(3 * a + r, 3 * bb + c);
+        }
+      }
+    }
+  }
+  // Gravity and the mass term's contribution to b: h f_gravity.
+  for (Index i = 0; i < n_; ++i) b.segment<3>(3 * i) += h * mass_(i) * scene_.gravity;
+  if (A_out) *A_out = pattern_;
+  if (f_out) *f_out = f;
+}
+
+void ClothSystem::assemble(const Points& x, const Points& v, double t, double h,
+                           Eigen::SparseMatrix<double>& A, Eigen::VectorXd& b,
+                           Eigen::VectorXd* f) const {
+  assemble_into_pattern(x, v, t, h, b, f, &A);
+}
+
+Filter ClothSystem::constraints(const Points& x, const Points& v, double t, double h,
+                                const std::vector<char>& released, std::vector<int>* contact_of,
+                                std::vector<Vec3>* contact_normal) const {
+  Filter flt;
+  flt.s.assign(static_cast<std::size_t>(n_), Mat3::Identity());
+  flt.z = Eigen::VectorXd::Zero(3 * n_);
+  if (contact_of) contact_of->assign(static_cast<std::size_t>(n_), -1);
+  if (contact_normal) contact_normal->assign(static_cast<std::size_t>(n_), Vec3::Zero());
+  const double thick = scene_.solver.thickness;
+  for (Index i = 0; i < n_; ++i) {
+    const int p = pinned_[static_cast<std::size_t>(i)];
+    if (p >= 0) {
+      const Vec3 target =
+          rest_positions_.col(i) + scene_.pins[static_cast<std::size_t>(p)].path.offset(t + h);
+      flt.s[static_cast<std::size_t>(i)].setZero();
+      flt.z.segment<3>(3 * i) = (target - x.col(i)) / h - v.col(i);
+      continue;
+    }
+    int best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    Vec3 best_n = Vec3::Zero();
+    for (std::size_t c = 0; c < scene_.colliders.size(); ++c) {
+      Vec3 nrm;
+      const double d = scene_.colliders[c].distance(x.col(i), &nrm);
+      const double vn = v.col(i).dot(nrm);
+      const bool near = d < thick || d + h * vn < thick;
+      if (!near) continue;
+      if (released[static_cast<std::size_t>(i)] && d >= 0) continue;
+      if (d < best_d) {
+        best_d = d;
+        best = static_cast<int>(c);
+        best_n = nrm;
+      }
+    }
+    if (best >= 0) {
+      const Vec3 nrm = best_n;
+      flt.s[static_cast<std::size_t>(i)] = Mat3::Identity() - nrm * nrm.transpose();
+      // Exact for axis-aligned normals (the ground): zero the component instead of subtracting.
+      for (int a = 0; a < 3; ++a) {
+        if (std::abs(nrm(a)) == 1.0) {
+          flt.s[static_cast<std::size_t>(i)].setIdentity();
+          flt.s[static_cast<std::size_t>(i)](a, a) = 0;
+        }
+      }
+      const double vn = v.col(i).dot(nrm);
+      const double target_vn = (thick - best_d) / h;
+      flt.z.segment<3>(3 * i) = (target_vn - vn) * nrm;
+      if (contact_of) (*contact_of)[static_cast<std::size_t>(i)] = best;
+      if (contact_normal) (*contact_normal)[static_cast<std::size_t>(i)] = nrm;
+    }
+  }
+  flt.any_constrained = false;
+  for (const auto& si : flt.s)
+    if (si != Mat3::Identity()) {
+      flt.any_constrained = true;
+      break;
+    }
+  return flt;
+}
+
+StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double h,
+                              const std::vector<char>& released,
+                              const Eigen::VectorXd* guess) const {
+  StepOutcome out;
+  Eigen::VectorXd b;
+  assemble_into_pattern(x, v, t, h, b, nullptr, nullptr);
+  const Eigen::SparseMatrix<double>& A = pattern_;
+  std::vector<int> contact_of;
+  std::vector<Vec3> contact_normal;
+  const Filter flt = constraints(x, v, t, h, released, &contact_of, &contact_normal);
+  PcgOptions po;
+  po.tolerance = scene_.solver.cg_tolerance;
+  po.max_iterations = scene_.solver.cg_max_iterations;
+  Preconditioner pre;
+  if (scene_.solver.preconditioner == PreconditionerType::IncompleteCholesky) {
+    refresh_preconditioner(A, flt, h);
+    if (chol_valid_) {
+      pre = [this](const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = chol_.solve(r); };
+    }
+  }
+  auto sol = filtered_pcg(A, b, flt, po, guess, pre);
+  last_iterations_ = sol.report.iterations;
+  out.cg_iterations = sol.report.iterations;
+  out.cg_converged = sol.report.converged;
+  const Eigen::VectorXd& dv = sol.x;
+  // Constraint impulses A Δv − b (N·s) on the constrained components: contact force and friction.
+  const Eigen::VectorXd impulse = A * dv - b;
+  out.v = v;
+  out.x = x;
+  out.released.assign(static_cast<std::size_t>(n_), 0);
+  const double thick = scene_.solver.thickness;
+  for (Index i = 0; i < n_; ++i) {
+    Vec3 vi = v.col(i) + dv.segment<3>(3 * i);
+    const int c = contact_of[static_cast<std::size_t>(i)];
+    if (c >= 0) {
+      const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
+      const double jn = impulse.segment<3>(3 * i).dot(nrm);
+      if (jn < 0) out.released[static_cast<std::size_t>(i)] = 1;  // pulling: let go next step
+      // Coulomb friction on the tangential velocity, limited by μ · normal impulse.
+      const double mu = scene_.colliders[static_cast<std::size_t>(c)].friction;
+      const Vec3 vt = vi - vi.dot(nrm) * nrm;
+      const double lt = vt.norm();
+      const double dvmax = mu * std::max(jn, 0.0) / mass_(i);
+      Vec3 vt_new = lt <= dvmax ? Vec3::Zero() : Vec3(vt * (1.0 - dvmax / std::max(lt, 1e-300)));
+      vi = vi.dot(nrm) * nrm + vt_new;
+      out.x.col(i) = x.col(i) + h * vi;
+      // The normal velocity that carried the vertex onto the surface is spent (inelastic).
+      const double vn = vi.dot(nrm);
+      vi -= vn * nrm;
+    } else {
+      out.x.col(i) = x.col(i) + h * vi;
+    }
+    out.v.col(i) = vi;
+  }
+  // Strain limiting, then the velocities that go with the corrected positions.
+  if (scene_.material.strain_limit > 0) {
+    const Points before = out.x;
+    limit_strain(out.x, scene_.material.strain_limit, scene_.solver.strain_limit_sweeps);
+    out.v += (out.x - before) / h;
+  }
+  // Pins land exactly on their path.
+  for (std::size_t p = 0; p < scene_.pins.size(); ++p) {
+    const Vec3 off = scene_.pins[p].path.offset(t + h);
+    for (int vi : scene_.pins[p].vertices) out.x.col(vi) = rest_positions_.col(vi) + off;
+  }
+  // Position correction of penetrating vertices; deep penetration rejects the step.
+  double deepest = 0;
+  for (Index i = 0; i < n_; ++i) {
+    if (pinned_[static_cast<std::size_t>(i)] >= 0) continue;
+    for (const auto& col : scene_.colliders) {
+      Vec3 nrm;
+      const double d = col.distance(out.x.col(i), &nrm);
+      if (d < 0) {
+        deepest = std::min(deepest, d);
+        out.x.col(i) += (-d) * nrm;
+        const double vn = out.v.col(i).dot(nrm);
+        if (vn < 0) out.v.col(i) -= vn * nrm;
+      }
+    }
+  }
+  out.finite = out.x.allFinite() && out.v.allFinite();
+  double vmax = 0;
+  if (out.finite) vmax = out.v.colwise().norm().maxCoeff();
+  out.too_fast = !(vmax <= scene_.solver.max_speed);
+  double strain = out.finite ? max_strain(out.x) : 0.0;
+  if (!out.finite) {
+    out.problem = "non-finite positions or velocities";
+  } else if (out.too_fast) {
+    out.problem =
+        fmt::format("vertex speed {:.3g} m/s above {:.3g} m/s", vmax, scene_.solver.max_speed);
+  } else if (!out.cg_converged) {
+    out.problem = fmt::format("CG did not converge in {} iterations (residual {:.2g})",
+                              sol.report.iterations, sol.report.relative_residual);
+  } else if (strain > scene_.material.max_strain) {
+    out.problem = fmt::format("edge strain {:.1f}% above the limit {:.1f}%", 100 * strain,
+                              100 * scene_.material.max_strain);
+  } else if (deepest < -std::max(2 * thick, 0.01)) {
+    out.problem = fmt::format("a vertex went {:.3g} m into a collider", -deepest);
+  }
+  out.acceptable = out.problem.empty();
+  out.dv = std::move(sol.x);
+  return out;
+}
+
+void ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, const Filter& flt,
+                                         double h) const {
+  ++chol_age_;
+  const bool stale = !chol_valid_ || h != chol_h_ || chol_age_ > scene_.solver.refactor_interval ||
+                     last_iterations_ > 40;
+  if (!stale) return;
+  if (!chol_analyzed_) tilde_ = A;
+  const int* outer = A.outerIndexPtr();
+  const double* av = A.valuePtr();
+  double* tv = tilde_.valuePtr();
+  for (const auto& bp : all_blocks_) {
+    Mat3 blk;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) blk(r, c) = av[outer[3 * bp.j + c] + bp.p + r];
+    const Mat3& si = flt.s[static_cast<std::size_t>(bp.i)];
+    const Mat3& sj = flt.s[static_cast<std::size_t>(bp.j)];
+    const bool free_i = si == Mat3::Identity(), free_j = sj == Mat3::Identity();
+    if (!free_i || !free_j) {
+      blk = (si * blk * sj).eval();
+      if (bp.i == bp.j) blk += Mat3::Identity() - si;
+    }
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) tv[outer[3 * bp.j + c] + bp.p + r] = blk(r, c);
+  }
+  if (!chol_analyzed_) {
+    chol_.analyzePattern(tilde_);
+    chol_analyzed_ = true;
+  }
+  chol_.factorize(tilde_);
+  chol_valid_ = chol_.info() == Eigen::Success;
+  chol_h_ = h;
+  chol_age_ = 0;
+}
+
+int ClothSystem::limit_strain(Points& x, double limit, int sweeps) const {
+  int first = 0;
+  const Index ne = topo_.edges.cols();
+  for (int s = 0; s < sweeps; ++s) {
+    int count = 0;
+    for (Index e = 0; e < ne; ++e) {
+      const int a = topo_.edges(0, e), b = topo_.edges(1, e);
+      const Vec3 d = x.col(b) - x.col(a);
+      const double l = d.norm();
+      const double lmax = (1 + limit) * rest_lengths_(e);
+      const double lmin = (1 - limit) * rest_lengths_(e);
+      if (l <= lmax && l >= lmin) continue;
+      const double target = l > lmax ? lmax : lmin;
+      const double wa = pinned_[static_cast<std::size_t>(a)] >= 0 ? 0.0 : 1.0 / mass_(a);
+      const double wb = pinned_[static_cast<std::size_t>(b)] >= 0 ? 0.0 : 1.0 / mass_(b);
+      if (wa + wb == 0) continue;
+      const Vec3 corr = ((l - target) / (std::max(l, 1e-300) * (wa + wb))) * d;
+      x.col(a) += wa * corr;
+      x.col(b) -= wb * corr;
+      ++count;
+    }
+    if (s == 0) first = count;
+    if (count == 0) break;
+  }
+  return first;
+}
+
+double ClothSystem::max_strain(const Points& x) const {
+  double mx = 0;
+  for (Index e = 0; e < topo_.edges.cols(); ++e) {
+    const double l = (x.col(topo_.edges(0, e)) - x.col(topo_.edges(1, e))).norm();
+    mx = std::max(mx, std::abs(l - rest_lengths_(e)) / rest_lengths_(e));
+  }
+  return mx;
+}
+
+double ClothSystem::min_collider_distance(const Points& x) const {
+  double mn = std::numeric_limits<double>::infinity();
+  for (const auto& c : scene_.colliders)
+    for (Index i = 0; i < n_; ++i) {
+      Vec3 nrm;
+      mn = std::min(mn, c.distance(x.col(i), &nrm));
+    }
+  return mn;
+}
+
+double ClothSystem::kinetic_energy(const Points& v) const {
+  double e = 0;
+  for (Index i = 0; i < n_; ++i) e += 0.5 * mass_(i) * v.col(i).squaredNorm();
+  return e;
+}
+
+double ClothSystem::potential_energy(const Points& x) const {
+  const auto& m = scene_.mesh;
+  double e = 0;
+  for (Index i = 0; i < n_; ++i) e -= mass_(i) * scene_.gravity.dot(x.col(i));
+  Vec9 xl;
+  for (Index t = 0; t < m.triangle_count(); ++t) {
+    for (int a = 0; a < 3; ++a) xl.segment<3>(3 * a) = x.col(m.F(a, t));
+    const auto& r = tri_rest_[static_cast<std::size_t>(t)];
+    e += stretch_energy(xl, r, scene_.material.stretch_stiffness, HessianMode::None).energy;
+    e += shear_energy(xl, r, scene_.material.shear_stiffness, HessianMode::None).energy;
+  }
+  Vec12 xe;
+  for (std::size_t k = 0; k < topo_.interior.size(); ++k) {
+    const auto& ie = topo_.interior[k];
+    xe << x.col(ie.v0), x.col(ie.v1), x.col(ie.o0), x.col(ie.o1);
+    e += bend_energy(xe, edge_rest_[k], scene_.material.bend_stiffness, HessianMode::None).energy;
+  }
+  return e;
+}
+
+}  // namespace clothmix::sim::detail

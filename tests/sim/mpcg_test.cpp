@@ -1,0 +1,129 @@
+// The filtered PCG: matches Eigen's ConjugateGradient without constraints, keeps constrained
+// components exactly at their prescribed values, and matches a direct solve of the reduced system.
+#include "clothmix/sim/mpcg.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCholesky>
+
+#include "clothmix/core/rng.hpp"
+
+namespace clothmix::sim {
+namespace {
+
+// A random SPD block-sparse matrix: a mass-like diagonal plus spring-like 3×3 couplings on a chain
+// with a few long-range links (3N × 3N, full symmetric storage).
+Eigen::SparseMatrix<double> random_spd(int n, Rng& rng) {
+  std::vector<Eigen::Triplet<double>> trip;
+  const auto add_spring = [&](int a, int b, double k) {
+    Vec3 d(rng.normal(), rng.normal(), rng.normal());
+    d.normalize();
+    const Mat3 kb = k * (d * d.transpose() + 0.1 * Mat3::Identity());
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        trip.emplace_back(3 * a + r, 3 * a + c, kb(r, c));
+        trip.emplace_back(3 * b + r, 3 * b + c, kb(r, c));
+        trip.emplace_back(3 * a + r, 3 * b + c, -kb(r, c));
+        trip.emplace_back(3 * b + r, 3 * a + c, -kb(r, c));
+      }
+  };
+  for (int i = 0; i < n; ++i)
+    for (int r = 0; r < 3; ++r) trip.emplace_back(3 * i + r, 3 * i + r, 1.0 + rng.uniform());
+  for (int i = 0; i + 1 < n; ++i) add_spring(i, i + 1, 50 * (1 + rng.uniform()));
+  for (int i = 0; i + 7 < n; i += 5) add_spring(i, i + 7, 20 * (1 + rng.uniform()));
+  Eigen::SparseMatrix<double> A(3 * n, 3 * n);
+  A.setFromTriplets(trip.begin(), trip.end());
+  return A;
+}
+
+Eigen::VectorXd random_vector(Index n, Rng& rng) {
+  Eigen::VectorXd v(n);
+  for (Index i = 0; i < n; ++i) v(i) = rng.normal();
+  return v;
+}
+
+TEST(FilteredPcg, MatchesEigenConjugateGradientWithoutConstraints) {
+  Rng rng(21);
+  const int n = 40;
+  const auto A = random_spd(n, rng);
+  const Eigen::VectorXd b = random_vector(3 * n, rng);
+  const auto ours = filtered_pcg(A, b, Filter{}, PcgOptions{1e-10, 1000});
+  EXPECT_TRUE(ours.report.converged);
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+  cg.setTolerance(1e-12);
+  cg.compute(A);
+  const Eigen::VectorXd ref = cg.solve(b);
+  EXPECT_LT((ours.x - ref).norm() / ref.norm(), 1e-8);
+  EXPECT_LT((A * ours.x - b).norm() / b.norm(), 1e-8);
+}
+
+TEST(FilteredPcg, ConstrainedComponentsStayExactlyAtPrescribedValues) {
+  Rng rng(22);
+  const int n = 30;
+  const auto A = random_spd(n, rng);
+  const Eigen::VectorXd b = random_vector(3 * n, rng);
+  Filter f;
+  f.s.assign(n, Mat3::Identity());
+  f.z = Eigen::VectorXd::Zero(3 * n);
+  // Vertex 3 pinned (all components prescribed), vertices 10 and 20 in ground contact (y only).
+  f.s[3].setZero();
+  f.z.segment<3>(9) = Vec3(0.25, -1.5, 3.0);
+  for (int v : {10, 20}) {
+    f.s[v] = Mat3::Identity();
+    f.s[v](1, 1) = 0;
+    f.z(3 * v + 1) = 0.125 * v;
+  }
+  const Eigen::VectorXd guess = random_vector(3 * n, rng);
+  const auto r = filtered_pcg(A, b, f, PcgOptions{1e-10, 1000}, &guess);
+  EXPECT_TRUE(r.report.converged);
+  EXPECT_EQ(r.x(9), 0.25);
+  EXPECT_EQ(r.x(10), -1.5);
+  EXPECT_EQ(r.x(11), 3.0);
+  EXPECT_EQ(r.x(31), 1.25);
+  EXPECT_EQ(r.x(61), 2.5);
+
+  // Direct solve of the reduced system over the free components.
+  std::vector<int> free_idx;
+  for (int i = 0; i < 3 * n; ++i) {
+    const bool fixed = (i >= 9 && i < 12) || i == 31 || i == 61;
+    if (!fixed) free_idx.push_back(i);
+  }
+  const Index m = static_cast<Index>(free_idx.size());
+  Eigen::MatrixXd Ad = Eigen::MatrixXd(A);
+  Eigen::MatrixXd Aff(m, m);
+  Eigen::VectorXd rhs(m);
+  for (Index a = 0; a < m; ++a) {
+    rhs(a) = b(free_idx[a]) - Ad.row(free_idx[a]).dot(f.z);
+    for (Index c = 0; c < m; ++c) Aff(a, c) = Ad(free_idx[a], free_idx[c]);
+  }
+  const Eigen::VectorXd xf = Aff.llt().solve(rhs);
+  for (Index a = 0; a < m; ++a) EXPECT_NEAR(r.x(free_idx[a]), xf(a), 1e-7 * (1 + xf.norm()));
+}
+
+TEST(FilteredPcg, ObliqueContactKeepsTheNormalComponent) {
+  Rng rng(23);
+  const int n = 20;
+  const auto A = random_spd(n, rng);
+  const Eigen::VectorXd b = random_vector(3 * n, rng);
+  Filter f;
+  f.s.assign(n, Mat3::Identity());
+  f.z = Eigen::VectorXd::Zero(3 * n);
+  const Vec3 nrm = Vec3(1, 2, 2) / 3.0;
+  f.s[5] = Mat3::Identity() - nrm * nrm.transpose();
+  f.z.segment<3>(15) = 0.7 * nrm;
+  const auto r = filtered_pcg(A, b, f, PcgOptions{1e-10, 1000});
+  EXPECT_NEAR(r.x.segment<3>(15).dot(nrm), 0.7, 1e-12);
+}
+
+TEST(FilteredPcg, ReportsNonConvergenceWithinTheIterationCap) {
+  Rng rng(24);
+  const auto A = random_spd(50, rng);
+  const Eigen::VectorXd b = random_vector(150, rng);
+  const auto r = filtered_pcg(A, b, Filter{}, PcgOptions{1e-14, 2});
+  EXPECT_FALSE(r.report.converged);
+  EXPECT_EQ(r.report.iterations, 2);
+}
+
+}  // namespace
+}  // namespace clothmix::sim

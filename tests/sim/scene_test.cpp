@@ -1,0 +1,148 @@
+// Scene files: the shipped scenes load with overrides; bad scenes name the file, the key and what
+// was expected.
+#include "clothmix/sim/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "clothmix/core/error.hpp"
+
+namespace clothmix::sim {
+namespace {
+
+const std::string kScenes = std::string(CLOTHMIX_SOURCE_DIR) + "/scenes/";
+
+const char* kMinimal = R"(
+fps = 24
+frames = 10
+[cloth]
+grid = { width = 1.0, resolution = 4 }
+)";
+
+InputError parse_error(const std::string& text) {
+  try {
+    parse_scene(text, "bad.toml");
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no InputError for:\n" << text;
+  return InputError(Location{}, "none");
+}
+
+TEST(Scene, ShippedScenesLoadWithOverrides) {
+  for (const char* name : {"drop", "drape", "flag"}) {
+    SceneOverrides o;
+    o.frames = 5;
+    o.resolution = 8;
+    const Scene s = load_scene(kScenes + name + ".toml", o);
+    EXPECT_EQ(s.frames, 5) << name;
+    EXPECT_EQ(s.mesh.vertex_count(), 64) << name;
+    EXPECT_TRUE(s.mesh.has_uv()) << name;
+    EXPECT_EQ(s.name, name);
+  }
+  const Scene flag = load_scene(kScenes + "flag.toml", SceneOverrides{.resolution = 8});
+  ASSERT_EQ(flag.pins.size(), 1u);
+  EXPECT_EQ(flag.pins[0].vertices.size(), 8u);  // the left edge
+  EXPECT_GT(flag.wind.velocity.norm(), 1.0);
+  const Scene drape = load_scene(kScenes + "drape.toml");
+  EXPECT_EQ(drape.colliders.size(), 2u);
+}
+
+TEST(Scene, MinimalSceneUsesDocumentedDefaults) {
+  const Scene s = parse_scene(kMinimal, "min.toml");
+  EXPECT_EQ(s.mesh.vertex_count(), 16);
+  EXPECT_EQ(s.material.name, "cotton");
+  EXPECT_EQ(s.steps_per_frame, 1);
+  EXPECT_DOUBLE_EQ(s.gravity.y(), -9.81);
+  EXPECT_TRUE(s.pins.empty());
+}
+
+TEST(Scene, MaterialPresetsExistAndDiffer) {
+  for (const auto& n : material_preset_names()) {
+    const Material m = material_preset(n);
+    EXPECT_EQ(m.name, n);
+    EXPECT_GT(m.density, 0);
+    EXPECT_GT(m.stretch_stiffness, m.shear_stiffness);
+  }
+  EXPECT_GT(material_preset("paper").bend_stiffness, 10 * material_preset("cotton").bend_stiffness);
+  EXPECT_LT(material_preset("silk").density, material_preset("denim").density);
+  EXPECT_THROW(material_preset("velvet"), InputError);
+}
+
+TEST(Scene, UnknownKeyIsRejectedNamingFileAndKey) {
+  const auto e = parse_error(std::string(kMinimal) + "[wind]\nspeed = 3\n");
+  EXPECT_EQ(e.where().file, "bad.toml");
+  EXPECT_EQ(e.where().key, "wind.speed");
+  EXPECT_NE(std::string(e.what()).find("velocity"), std::string::npos) << e.what();
+  const auto top = parse_error("framez = 3\n" + std::string(kMinimal));
+  EXPECT_EQ(top.where().key, "framez");
+  EXPECT_TRUE(top.where().line.has_value());
+}
+
+TEST(Scene, MistypedValueNamesKeyAndExpectation) {
+  const auto e = parse_error(R"(
+frames = "many"
+[cloth]
+grid = { resolution = 4 }
+)");
+  EXPECT_EQ(e.where().key, "frames");
+  EXPECT_EQ(e.expected(), "an integer");
+  EXPECT_EQ(e.where().line, 2);
+  const auto v = parse_error("gravity = [0, -9.81]\n" + std::string(kMinimal));
+  EXPECT_EQ(v.where().key, "gravity");
+}
+
+TEST(Scene, OutOfRangeAndMissingValuesAreRejected) {
+  EXPECT_EQ(parse_error("fps = -1\n[cloth]\ngrid = {}\n").where().key, "fps");
+  EXPECT_EQ(parse_error("frames = 3\n").where().key, "cloth");
+  EXPECT_EQ(parse_error(std::string(kMinimal) + "[material]\npreset = \"velvet\"\n").where().key,
+            "material.preset");
+  EXPECT_EQ(parse_error(std::string(kMinimal) + "[[collider]]\ntype = \"cube\"\n").where().key,
+            "collider[0].type");
+  EXPECT_EQ(parse_error(std::string(kMinimal) + "[[pin]]\nvertices = [99]\n").where().key,
+            "pin[0].vertices");
+  EXPECT_EQ(parse_error(std::string(kMinimal) + "[[pin]]\nside = \"up\"\n").where().key,
+            "pin[0].side");
+}
+
+TEST(Scene, SyntaxErrorReportsTheLine) {
+  const auto e = parse_error("fps = 24\nframes = = 3\n");
+  EXPECT_EQ(e.where().file, "bad.toml");
+  EXPECT_EQ(e.where().line, 2);
+}
+
+TEST(Scene, MissingFileIsAnIoError) {
+  EXPECT_THROW(load_scene(kScenes + "does-not-exist.toml"), IoError);
+}
+
+TEST(Scene, PinsSelectGridSidesAndCorners) {
+  const Scene s = parse_scene(std::string(kMinimal) +
+                                  "[[pin]]\nside = \"top\"\ncorners = true\n"
+                                  "[[pin]]\nside = \"right\"\n"
+                                  "[pin.path]\nkeys = [[0, 0, 0, 0], [1, 0, 1, 0]]\n",
+                              "pins.toml");
+  ASSERT_EQ(s.pins.size(), 2u);
+  EXPECT_EQ(s.pins[0].vertices, (std::vector<int>{0, 3}));
+  EXPECT_EQ(s.pins[1].vertices, (std::vector<int>{3, 7, 11, 15}));
+  EXPECT_TRUE(s.pins[0].path.is_static());
+  EXPECT_FALSE(s.pins[1].path.is_static());
+  EXPECT_NEAR(s.pins[1].path.offset(0.5).y(), 0.5, 1e-15);
+  EXPECT_NEAR(s.pins[1].path.offset(2.0).y(), 1.0, 1e-15);
+}
+
+TEST(Scene, ColliderDistances) {
+  Collider g;
+  Vec3 n;
+  EXPECT_DOUBLE_EQ(g.distance(Vec3(1, 0.25, 2), &n), 0.25);
+  EXPECT_EQ(n, Vec3::UnitY());
+  Collider s{ColliderType::Sphere, 0, Vec3(0, 1, 0), Vec3::Zero(), 0.5, 0.3};
+  EXPECT_NEAR(s.distance(Vec3(0, 2, 0), &n), 0.5, 1e-15);
+  EXPECT_NEAR((n - Vec3::UnitY()).norm(), 0.0, 1e-15);
+  Collider c{ColliderType::Capsule, 0, Vec3(0, 0, 0), Vec3(1, 0, 0), 0.1, 0.3};
+  EXPECT_NEAR(c.distance(Vec3(0.5, 0.3, 0), &n), 0.2, 1e-15);
+  EXPECT_NEAR(c.distance(Vec3(2, 0, 0), &n), 0.9, 1e-15);
+}
+
+}  // namespace
+}  // namespace clothmix::sim

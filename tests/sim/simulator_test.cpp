@@ -1,0 +1,171 @@
+// The assembled system and the simulator on small scenes: symmetric system, zero force at rest and
+// under rigid motion, pins exact, contact, determinism, divergence handling.
+#include "clothmix/sim/simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include "clothmix/core/error.hpp"
+#include "clothmix/core/rng.hpp"
+#include "clothmix/mesh/grid.hpp"
+#include "sim/detail/system.hpp"
+
+namespace clothmix::sim {
+namespace {
+
+Scene small_sheet(int n = 6, double height = 1.0) {
+  Scene s;
+  s.name = "sheet";
+  mesh::GridOptions g;
+  g.nx = g.ny = n;
+  g.width = g.height = 1.0;
+  g.origin = Vec3(-0.5, height, -0.5);
+  s.mesh = mesh::make_grid(g);
+  s.frames = 12;
+  return s;
+}
+
+TEST(ClothSystem, SystemMatrixIsSymmetricAndPositiveDefinite) {
+  Scene s = small_sheet(5);
+  s.wind.velocity = Vec3(3, 0, 1);
+  s.wind.gust_amplitude = 0.5;
+  detail::ClothSystem sys(s);
+  Rng rng(31);
+  Points x = s.mesh.V, v = Points::Zero(3, x.cols());
+  for (Index i = 0; i < x.cols(); ++i) {
+    x.col(i) += 0.03 * Vec3(rng.normal(), rng.normal(), rng.normal());
+    v.col(i) = Vec3(rng.normal(), rng.normal(), rng.normal());
+  }
+  Eigen::SparseMatrix<double> A;
+  Eigen::VectorXd b;
+  sys.assemble(x, v, 0.3, 1.0 / 24, A, b);
+  const Eigen::MatrixXd D(A);
+  EXPECT_LT((D - D.transpose()).norm(), 1e-12 * D.norm());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(D);
+  EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
+}
+
+TEST(ClothSystem, NoInternalForceAtRestOrUnderRigidMotion) {
+  Scene s = small_sheet(5);
+  s.gravity.setZero();
+  s.wind.air_density = 0;
+  detail::ClothSystem sys(s);
+  const Points v = Points::Zero(3, s.mesh.vertex_count());
+  Eigen::SparseMatrix<double> A;
+  Eigen::VectorXd b, f;
+  sys.assemble(s.mesh.V, v, 0, 0.01, A, b, &f);
+  EXPECT_LT(f.norm(), 1e-9);
+  const Mat3 rot = Eigen::AngleAxisd(1.1, Vec3(0.3, 1, -0.2).normalized()).toRotationMatrix();
+  const Points moved = (rot * s.mesh.V).colwise() + Vec3(2, -1, 0.5);
+  sys.assemble(moved, v, 0, 0.01, A, b, &f);
+  EXPECT_LT(f.norm(), 1e-9);
+  // A rigid translation velocity is not damped.
+  const Points vt = Vec3(1, 2, 3).replicate(1, s.mesh.vertex_count());
+  sys.assemble(moved, vt, 0, 0.01, A, b, &f);
+  EXPECT_LT(f.norm(), 1e-9);
+}
+
+TEST(ClothSimulator, AnimatedPinsFollowTheirPathExactly) {
+  Scene s = small_sheet(6, 2.0);
+  PinSet p;
+  p.vertices = {0, 5};
+  p.path.keys = {{0.0, Vec3::Zero()}, {0.5, Vec3(0.3, 0.2, 0)}};
+  p.path.amplitude = Vec3(0, 0, 0.1);
+  p.path.frequency = 1.0;
+  s.pins.push_back(p);
+  ClothSimulator sim(s);
+  for (int f = 1; f <= 8; ++f) {
+    sim.step();
+    for (int vi : p.vertices) {
+      const Vec3 expected = s.mesh.V.col(vi) + p.path.offset(sim.time());
+      EXPECT_EQ(sim.positions().col(vi), expected) << "frame " << f;
+    }
+  }
+}
+
+TEST(ClothSimulator, ClothAtRestOnTheGroundStaysAbove) {
+  Scene s = small_sheet(6, 0.002);
+  s.colliders.push_back(Collider{});
+  s.frames = 24;
+  const SimResult r = simulate(s);
+  for (Index f = 0; f < r.motion.X.cols(); ++f)
+    for (Index i = 0; i < s.mesh.vertex_count(); ++i)
+      EXPECT_GE(r.motion.X(3 * i + 1, f), 0.0) << "frame " << f << " vertex " << i;
+  EXPECT_LT(r.frames.back().kinetic_energy, 1e-6);
+}
+
+TEST(ClothSimulator, SameSceneGivesTheSameBits) {
+  Scene s = small_sheet(6, 1.0);
+  s.wind.velocity = Vec3(4, 0, 1);
+  s.wind.gust_amplitude = 0.5;
+  s.wind.turbulence = 0.3;
+  s.pins.push_back(PinSet{{0, 1, 2, 3, 4, 5}, {}});
+  s.frames = 10;
+  const SimResult a = simulate(s), b = simulate(s);
+  EXPECT_EQ(a.motion.X, b.motion.X);
+  s.wind.seed = 2;
+  const SimResult c = simulate(s);
+  EXPECT_NE(a.motion.X, c.motion.X);
+}
+
+TEST(ClothSimulator, DivergenceReportsTheFrameAndCanKeepPartialFrames) {
+  Scene s = small_sheet(5, 1.0);
+  s.solver.max_speed = 0.5;  // free fall exceeds this after a few frames
+  s.solver.max_halvings = 2;
+  s.frames = 40;
+  try {
+    simulate(s);
+    FAIL() << "expected SimulationDiverged";
+  } catch (const SimulationDiverged& e) {
+    EXPECT_GT(e.frame(), 1);
+    EXPECT_NE(e.cause().find("speed"), std::string::npos) << e.cause();
+  }
+  SimulateOptions o;
+  o.keep_partial = true;
+  const SimResult r = simulate(s, o);
+  EXPECT_TRUE(r.diverged);
+  EXPECT_EQ(r.motion.X.cols(), r.diverged_frame);
+  EXPECT_EQ(static_cast<Index>(r.frames.size()), r.motion.X.cols());
+}
+
+TEST(ClothSimulator, StepIsHalvedWhenStrainExceedsTheLimit) {
+  Scene s = small_sheet(5, 1.0);
+  s.pins.push_back(PinSet{{0, 4}, {}});
+  s.material.strain_limit = 0;
+  s.material.max_strain = 1e-4;
+  s.solver.max_halvings = 2;
+  s.frames = 4;
+  const SimResult r = simulate(s);  // at the floor the step is accepted
+  int retries = 0;
+  for (const auto& f : r.frames) retries += f.retries;
+  EXPECT_GT(retries, 0);
+  EXPECT_GT(r.frames.back().steps, 1);
+}
+
+TEST(ClothSimulator, ProgressCallbackCanCancel) {
+  Scene s = small_sheet(4, 1.0);
+  int calls = 0;
+  SimulateOptions o;
+  o.progress = [&](const ProgressEvent& e) {
+    EXPECT_EQ(e.stage, "simulate");
+    return ++calls < 3;
+  };
+  EXPECT_THROW(simulate(s, o), Cancelled);
+  EXPECT_EQ(calls, 3);
+}
+
+TEST(Sidecar, RecordsParametersAndPerFrameStatistics) {
+  Scene s = small_sheet(4, 0.5);
+  s.colliders.push_back(Collider{});
+  s.frames = 3;
+  const SimResult r = simulate(s);
+  const std::string j = sidecar_json(s, r, "out.pc2");
+  for (const char* key : {"\"material\"", "\"stretch_stiffness_N_m\"", "\"frames\"",
+                          "\"cg_iterations\"", "\"max_strain\"", "\"min_collider_distance\"",
+                          "\"kinetic_energy\"", "\"seconds_per_frame\"", "\"out.pc2\""})
+    EXPECT_NE(j.find(key), std::string::npos) << key;
+}
+
+}  // namespace
+}  // namespace clothmix::sim

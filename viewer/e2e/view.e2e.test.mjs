@@ -1,0 +1,207 @@
+// End-to-end: a real `clothmix view` on a small recipe, driven in Debian's headless Chromium by
+// playwright-core. Checks that the page loads without console errors, that the 3D canvas is not
+// blank, that changing α changes the vertex data the page receives, that every control has its
+// visible label as accessible name, and that "Save" writes a recipe that `clothmix blend` turns
+// into exactly the positions the page was shown.
+//
+// Environment: CLOTHMIX (the executable, required), CLOTHMIX_E2E_RECIPE (default small.toml
+// beside this file), CLOTHMIX_VIEWER_DIR (the built page, passed as --viewer-dir when set),
+// CHROMIUM (default /usr/bin/chromium), CLOTHMIX_E2E_SCREENSHOT (write a PNG of the page there).
+import assert from 'node:assert/strict';
+import {spawn, spawnSync} from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import {after, before, describe, test} from 'node:test';
+import {fileURLToPath} from 'node:url';
+
+import {chromium} from 'playwright-core';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const clothmix = process.env.CLOTHMIX;
+const recipe = process.env.CLOTHMIX_E2E_RECIPE || path.join(here, 'small.toml');
+const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
+const READY_MS = 240_000;
+
+/** Parses a PC2 cache: {points, samples, positions: Float32Array}. */
+function readPc2(file) {
+  const b = fs.readFileSync(file);
+  assert.equal(b.toString('latin1', 0, 11), 'POINTCACHE2', `${file}: not a PC2 cache`);
+  const points = b.readInt32LE(16);
+  const samples = b.readInt32LE(28);
+  const positions = new Float32Array(points * samples * 3);
+  for (let i = 0; i < positions.length; i++) positions[i] = b.readFloatLE(32 + 4 * i);
+  return {points, samples, positions};
+}
+
+/** The float32 payload of a CMXF frames buffer (after the 16-byte header). */
+function framesPayload(buffer) {
+  assert.equal(buffer.toString('latin1', 0, 4), 'CMXF');
+  const rows = buffer.readUInt32LE(8);
+  const columns = buffer.readUInt32LE(12);
+  const data = new Float32Array(rows * columns);
+  for (let i = 0; i < data.length; i++) data[i] = buffer.readFloatLE(16 + 4 * i);
+  return {rows, columns, data};
+}
+
+function startView(work) {
+  const args = ['view', recipe, '--port', '0', '--save-dir', work];
+  if (process.env.CLOTHMIX_VIEWER_DIR) args.push('--viewer-dir', process.env.CLOTHMIX_VIEWER_DIR);
+  const child = spawn(clothmix, args, {stdio: ['ignore', 'pipe', 'pipe']});
+  let stderr = '';
+  child.stderr.on('data', (d) => { stderr += d; });
+  const url = new Promise((resolve, reject) => {
+    let out = '';
+    const timer = setTimeout(() => reject(new Error(`no URL from clothmix view: ${stderr}`)), 60_000);
+    child.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/^(http:\/\/127\.0\.0\.1:\d+\/)$/m);
+      if (m) {
+        clearTimeout(timer);
+        resolve(m[1]);
+      }
+    });
+    child.on('exit', (code) => reject(new Error(`clothmix view exited ${code}: ${stderr}`)));
+  });
+  return {child, url, stderr: () => stderr};
+}
+
+describe('clothmix view in headless Chromium', () => {
+  let work;
+  let view;
+  let context;
+  let page;
+  const consoleErrors = [];
+  const resultBuffers = [];
+
+  before(async () => {
+    assert.ok(clothmix, 'set CLOTHMIX to the clothmix executable');
+    work = fs.mkdtempSync(path.join(os.tmpdir(), 'clothmix-e2e-'));
+    view = startView(work);
+    const url = await view.url;
+    context = await chromium.launchPersistentContext(path.join(work, 'chromium-profile'), {
+      executablePath: chromiumPath,
+      headless: true,
+      args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+             '--disable-background-networking', '--disable-component-update', '--disable-sync',
+             '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+      viewport: {width: 1400, height: 900},
+    });
+    page = context.pages()[0] || await context.newPage();
+    page.on('console', (m) => {
+      if (m.type() === 'error') consoleErrors.push(m.text());
+    });
+    page.on('pageerror', (e) => consoleErrors.push(String(e)));
+    page.on('response', async (r) => {
+      if (r.url().endsWith('/api/frames/result') && r.ok()) resultBuffers.push(await r.body());
+    });
+    await page.goto(url);
+    await page.waitForFunction(
+        () => window.clothmix && window.clothmix.state.status === 'ready' &&
+              window.clothmix.loaded.result,
+        null, {timeout: READY_MS, polling: 250});
+  });
+
+  after(async () => {
+    if (context) await context.close();
+    if (view) view.child.kill('SIGTERM');
+    if (work) fs.rmSync(work, {recursive: true, force: true});
+  });
+
+  test('the page loads with no console errors', async () => {
+    await page.waitForTimeout(500);
+    assert.deepEqual(consoleErrors, []);
+  });
+
+  test('the 3D canvas is not blank', async () => {
+    const stats = await page.evaluate(() => {
+      const src = document.getElementById('view3d');
+      const c = document.createElement('canvas');
+      c.width = src.width;
+      c.height = src.height;
+      const ctx = c.getContext('2d');
+      ctx.drawImage(src, 0, 0);
+      const data = ctx.getImageData(0, 0, c.width, c.height).data;
+      const colours = new Set();
+      let warm = 0;  // pixels of the result's orange cloth
+      for (let i = 0; i < data.length; i += 4) {
+        colours.add(((data[i] >> 3) << 10) | ((data[i + 1] >> 3) << 5) | (data[i + 2] >> 3));
+        if (data[i] > data[i + 2] + 40 && data[i] > 90) warm += 1;
+      }
+      return {colours: colours.size, warm, pixels: data.length / 4};
+    });
+    assert.ok(stats.colours > 20, `only ${stats.colours} colours on the canvas`);
+    assert.ok(stats.warm > stats.pixels / 500, `cloth covers ${stats.warm} of ${stats.pixels} px`);
+    if (process.env.CLOTHMIX_E2E_SCREENSHOT) {
+      await page.getByLabel('target', {exact: true}).check();
+      await page.waitForFunction(() => window.clothmix.loaded.target, null, {timeout: 30_000});
+      await page.getByRole('button', {name: 'Pause'}).click();
+      await page.evaluate(() => window.clothmix.seek(20));
+      await page.waitForTimeout(300);
+      await page.screenshot({path: process.env.CLOTHMIX_E2E_SCREENSHOT});
+      await page.getByLabel('target', {exact: true}).uncheck();
+    }
+  });
+
+  test('every control is found by its visible label', async () => {
+    for (const label of ['mode', 'α', 'β', 'α + pβ = 1', 'p', 'selection', 'measure', 'frame',
+                         'result', 'target', 'source', 'layout', 'strain colours', 'save as',
+                         'overwrite', 'solo 1', 'mute 1']) {
+      assert.equal(await page.getByLabel(label, {exact: true}).count(), 1, label);
+    }
+    assert.equal(await page.getByRole('button', {name: 'Save'}).count(), 1);
+    assert.equal(await page.getByRole('button', {name: /^(Play|Pause)$/}).count(), 1);
+  });
+
+  test('changing α changes the vertex data the page receives', async () => {
+    const before = resultBuffers.length;
+    assert.ok(before >= 1);
+    await page.getByLabel('α', {exact: true}).fill('0.2');
+    await page.waitForFunction((n) => window.clothmix.state.params.alpha === 0.2, null,
+                               {timeout: 30_000});
+    await page.waitForFunction(
+        () => window.clothmix.loaded.result.version === window.clothmix.state.server.result.version,
+        null, {timeout: 30_000});
+    await page.waitForTimeout(200);
+    assert.ok(resultBuffers.length > before, 'no new result frames after changing α');
+    const a = framesPayload(resultBuffers[before - 1]);
+    const b = framesPayload(resultBuffers.at(-1));
+    assert.equal(a.data.length, b.data.length);
+    let maxDiff = 0;
+    for (let i = 0; i < a.data.length; i++) maxDiff = Math.max(maxDiff, Math.abs(a.data[i] - b.data[i]));
+    assert.ok(maxDiff > 1e-4, `α 0.6 → 0.2 moved the cloth by at most ${maxDiff}`);
+  });
+
+  test('a wrong value gets the server message, not a crash', async () => {
+    const r = await page.evaluate(async () => {
+      const res = await fetch('/api/params', {method: 'POST', headers: {'Content-Type': 'application/json'},
+                                              body: JSON.stringify({p: 7})});
+      return {status: res.status, body: await res.json()};
+    });
+    assert.equal(r.status, 400);
+    assert.match(r.body.error, /^p: /);
+  });
+
+  test('Save writes a recipe that clothmix blend turns into the shown positions', async () => {
+    await page.getByLabel('save as', {exact: true}).fill('e2e');
+    await page.getByRole('button', {name: 'Save'}).click();
+    await page.waitForFunction(() => /saved/.test(document.getElementById('status').textContent),
+                               null, {timeout: 60_000});
+    const saved = path.join(work, 'e2e.toml');
+    assert.ok(fs.existsSync(saved), 'no e2e.toml written');
+    assert.ok(fs.existsSync(path.join(work, 'e2e.pc2')), 'no e2e.pc2 written');
+    const out = path.join(work, 'blend.pc2');
+    const blend = spawnSync(clothmix, ['-q', 'blend', saved, '--no-outputs', '-o', out],
+                            {encoding: 'utf8', timeout: 300_000});
+    assert.equal(blend.status, 0, `clothmix blend failed: ${blend.stderr}`);
+    const shown = framesPayload(resultBuffers.at(-1));
+    for (const file of [out, path.join(work, 'e2e.pc2')]) {
+      const cache = readPc2(file);
+      assert.equal(cache.samples, shown.rows, file);
+      assert.equal(cache.points * 3, shown.columns, file);
+      let differing = 0;
+      for (let i = 0; i < shown.data.length; i++) if (cache.positions[i] !== shown.data[i]) differing++;
+      assert.equal(differing, 0, `${file}: ${differing} of ${shown.data.length} values differ`);
+    }
+  });
+});

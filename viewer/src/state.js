@@ -1,0 +1,183 @@
+// The page's state, as plain data with pure update functions (no DOM, no fetch, no three.js).
+// The server owns the mixing parameters and computes everything; the page keeps
+//   server: the last state document the server sent (GET /api/state, POST /api/params),
+//   params: the parameters the user asked for (sent to the server, replaced by its answer),
+//   view:   what is shown and how (playback, which motions, layout, strain colours).
+
+/** Mixing modes, selections and measures the server accepts (docs/viewer.md). */
+export const MODES = ['swap', 'add', 'weighted'];
+export const SELECTIONS = ['all', 'per_frame', 'per_interval'];
+export const MEASURES = ['abs', 'squared'];
+export const LAYOUTS = ['side', 'overlay'];
+
+/** Param key → how a UI value is turned into the value sent, or an Error message. */
+const PARAM_TYPES = {
+  mode: (v) => (MODES.includes(v) ? v : new Error(`mode must be one of ${MODES.join(', ')}`)),
+  selection: (v) =>
+    SELECTIONS.includes(v) ? v : new Error(`selection must be one of ${SELECTIONS.join(', ')}`),
+  measure: (v) =>
+    MEASURES.includes(v) ? v : new Error(`measure must be one of ${MEASURES.join(', ')}`),
+  alpha: finiteNumber('α'),
+  beta: finiteNumber('β'),
+  p: (v) => {
+    const x = Number(v);
+    return Number.isFinite(x) && x > 0 && x <= 1 ? x : new Error('p must be in (0, 1]');
+  },
+  constraint: (v) => (typeof v === 'boolean' ? v : new Error('α + pβ = 1 must be on or off')),
+  target_frames: frameRange('target frames'),
+  source_frames: frameRange('source frames'),
+};
+
+function finiteNumber(label) {
+  return (v) => {
+    const x = typeof v === 'string' && v.trim() === '' ? NaN : Number(v);
+    return Number.isFinite(x) ? x : new Error(`${label} must be a number`);
+  };
+}
+
+// Frame ranges are half-open [begin, end) of 0-based frames, as in the core.
+function frameRange(label) {
+  return (v) => {
+    if (!Array.isArray(v) || v.length !== 2 || !v.every(Number.isInteger) || v[0] >= v[1] ||
+        v[0] < 0) {
+      return new Error(`${label} must be [begin, end) frames with 0 ≤ begin < end`);
+    }
+    return [v[0], v[1]];
+  };
+}
+
+/** The state before the server has answered. */
+export function initialState() {
+  return {
+    server: null,
+    params: {},
+    components: {solo: [], mute: []},
+    view: {
+      playing: true,
+      frame: 0,
+      frameCount: 0,
+      fps: 24,
+      show: {result: true, target: false, source: false},
+      layout: 'side',
+      strain: false,
+    },
+    status: 'loading',
+    progress: null,
+    error: null,
+    dirty: false,
+  };
+}
+
+/** Takes the server's state document: its params replace the page's, playback stays in range. */
+export function applyServerState(state, server) {
+  const next = {...state, server, status: server.status, error: server.error ?? null};
+  next.progress = server.progress ?? null;
+  if (server.status !== 'ready') return next;
+  const {solo = [], mute = [], ...params} = server.params;
+  next.params = params;
+  next.components = {solo: [...solo], mute: [...mute]};
+  next.dirty = false;
+  const frameCount = server.result.frames;
+  const fps = server.result.fps > 0 ? server.result.fps : state.view.fps;
+  next.view = {
+    ...state.view,
+    frameCount,
+    fps,
+    frame: Math.min(state.view.frame, Math.max(0, frameCount - 1)),
+  };
+  return next;
+}
+
+/**
+ * Sets one mixing parameter from a UI value. Returns {state, error}: on a value of the wrong type
+ * the state is unchanged and `error` says what was expected (the server checks again).
+ */
+export function setParam(state, key, value) {
+  const convert = PARAM_TYPES[key];
+  if (!convert) return {state, error: `unknown parameter '${key}'`};
+  const converted = convert(value);
+  if (converted instanceof Error) return {state, error: converted.message};
+  const same = JSON.stringify(state.params[key]) === JSON.stringify(converted);
+  if (same) return {state, error: null};
+  return {state: {...state, params: {...state.params, [key]: converted}, dirty: true}, error: null};
+}
+
+/** Toggles solo or mute of component `index` (a component is never both). */
+export function toggleComponent(state, index, which) {
+  if (which !== 'solo' && which !== 'mute') throw new Error(`unknown toggle '${which}'`);
+  const other = which === 'solo' ? 'mute' : 'solo';
+  const list = new Set(state.components[which]);
+  const otherList = new Set(state.components[other]);
+  if (list.has(index)) {
+    list.delete(index);
+  } else {
+    list.add(index);
+    otherList.delete(index);
+  }
+  const sorted = (s) => [...s].sort((a, b) => a - b);
+  return {
+    ...state,
+    components: {[which]: sorted(list), [other]: sorted(otherList)},
+    dirty: true,
+  };
+}
+
+/** The body of POST /api/params: every parameter the page holds, with solo and mute. */
+export function paramsRequest(state) {
+  return {...state.params, solo: state.components.solo, mute: state.components.mute};
+}
+
+/** Sets a view option (show.result, show.target, show.source, layout, strain, playing). */
+export function setView(state, key, value) {
+  const view = {...state.view, show: {...state.view.show}};
+  if (key.startsWith('show.')) {
+    const which = key.slice(5);
+    if (!(which in view.show)) throw new Error(`unknown motion '${which}'`);
+    view.show[which] = Boolean(value);
+  } else if (key === 'layout') {
+    if (!LAYOUTS.includes(value)) throw new Error(`layout must be one of ${LAYOUTS.join(', ')}`);
+    view.layout = value;
+  } else if (key === 'strain' || key === 'playing') {
+    view[key] = Boolean(value);
+  } else {
+    throw new Error(`unknown view option '${key}'`);
+  }
+  return {...state, view};
+}
+
+/** Moves the playhead to `frame` (clamped to the result's frames). */
+export function seek(state, frame) {
+  const last = Math.max(0, state.view.frameCount - 1);
+  const f = Math.min(last, Math.max(0, Math.round(Number(frame) || 0)));
+  return {...state, view: {...state.view, frame: f}};
+}
+
+/**
+ * Playback clock: given the time `t` in seconds since playback started at frame `startFrame`,
+ * the frame to show (looping). Returns startFrame when there is nothing to play.
+ */
+export function playbackFrame(view, startFrame, t) {
+  if (view.frameCount <= 1 || !(view.fps > 0)) return 0;
+  const advanced = startFrame + Math.floor(t * view.fps);
+  return ((advanced % view.frameCount) + view.frameCount) % view.frameCount;
+}
+
+/** Motions the 3D view should draw, in left-to-right order for the side-by-side layout. */
+export function shownMotions(view) {
+  return ['target', 'source', 'result'].filter((w) => view.show[w]);
+}
+
+/** Per-component status rows for the component list, from the server's state document. */
+export function componentRows(state) {
+  const server = state.server;
+  if (!server || server.status !== 'ready') return [];
+  const solo = new Set(state.components.solo);
+  const mute = new Set(state.components.mute);
+  return server.components.map((c) => ({
+    index: c.index,
+    share: c.share,
+    selected: c.selected,
+    solo: solo.has(c.index),
+    mute: mute.has(c.index),
+  }));
+}
