@@ -127,7 +127,7 @@ ViewParams apply_params_json(const std::string& body, const ViewParams& current,
   json j;
   try {
     j = json::parse(body);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e999
     throw BadRequest(std::string("body is not JSON: ") + e.what());
   }
   if (!j.is_object()) throw BadRequest("body: expected a JSON object of parameters");

@@ -1,11 +1,18 @@
 // The viewer's HTTP server on cpp-httplib (docs/viewer.md): routing, static files, safety.
 #include "clothmix/server/server.hpp"
 
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include "clothmix/core/error.hpp"
 #include "clothmix/server/protocol.hpp"
@@ -80,11 +87,26 @@ bool host_header_allowed(const std::string& host_header, const std::string& bind
 
 struct ViewServer::Impl {
   httplib::Server http;
+  std::atomic<int> bound_fd{-1};     ///< the listening socket, captured while binding
+  std::atomic<bool> binding{false};  ///< inside bind(): the socket callback records the fd
+  std::atomic<bool> run_entered{false};
+  std::atomic<bool> run_exited{false};
+  std::atomic<bool> listened{false};  ///< httplib owns (and closes) the socket once listening
+  std::atomic<bool> stop_requested{false};
+  std::mutex stop_mutex;
+  bool stopped = false;  ///< httplib's stop() already called (guarded by stop_mutex)
 };
 
 ViewServer::ViewServer(ViewBackend& backend, ServerOptions options)
     : backend_(backend), options_(std::move(options)), impl_(std::make_unique<Impl>()) {
   auto& http = impl_->http;
+  // SO_REUSEADDR only: cpp-httplib's default also sets SO_REUSEPORT, which lets a second server
+  // bind a port already in use instead of reporting it.
+  http.set_socket_options([impl = impl_.get()](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+    if (impl->binding) impl->bound_fd = static_cast<int>(sock);
+  });
   http.set_payload_max_length(options_.max_body_bytes);
   http.set_keep_alive_max_count(100);
   http.set_read_timeout(10, 0);
@@ -155,7 +177,15 @@ ViewServer::ViewServer(ViewBackend& backend, ServerOptions options)
                                 std::exception_ptr) { set_error(res, 500, "internal error"); });
 }
 
-ViewServer::~ViewServer() { stop(); }
+ViewServer::~ViewServer() {
+  stop();
+  // A socket bound but never listened on is still ours to close (httplib closes it only in stop()
+  // of a running server).
+  if (impl_ && !impl_->listened) {
+    const int fd = impl_->bound_fd.exchange(-1);
+    if (fd >= 0) ::close(fd);
+  }
+}
 
 int ViewServer::bind() {
   if (!std::filesystem::is_regular_file(options_.viewer_dir / "index.html")) {
@@ -165,23 +195,50 @@ int ViewServer::bind() {
   if (options_.port < 0 || options_.port > 65535) {
     throw UsageError("port " + std::to_string(options_.port) + " is not in 0..65535");
   }
+  impl_->binding = true;
+  bool ok = false;
   if (options_.port == 0) {
-    port_ = impl_->http.bind_to_any_port(options_.host);
-    if (port_ <= 0) throw IoError(options_.host, "cannot bind to a free port");
+    const int port = impl_->http.bind_to_any_port(options_.host);
+    ok = port > 0;
+    if (ok) port_ = port;
   } else {
-    if (!impl_->http.bind_to_port(options_.host, options_.port)) {
-      throw IoError(options_.host + ":" + std::to_string(options_.port),
-                    "cannot bind (address in use or not available)");
-    }
-    port_ = options_.port;
+    ok = impl_->http.bind_to_port(options_.host, options_.port);
+    if (ok) port_ = options_.port;
+  }
+  impl_->binding = false;
+  if (!ok) {
+    impl_->bound_fd = -1;  // httplib closed the sockets it could not bind
+    if (options_.port == 0) throw IoError(options_.host, "cannot bind to a free port");
+    throw IoError(options_.host + ":" + std::to_string(options_.port),
+                  "cannot bind (address in use or not available)");
   }
   return port_;
 }
 
-void ViewServer::run() { impl_->http.listen_after_bind(); }
+void ViewServer::run() {
+  // httplib's stop() does nothing until its accept loop runs, so a stop() that comes before (or
+  // while) run() starts must be seen here or waited for in stop(); see stop().
+  impl_->run_entered = true;
+  if (!impl_->stop_requested) {
+    impl_->listened = true;
+    impl_->http.listen_after_bind();
+  }
+  impl_->run_exited = true;
+}
 
 void ViewServer::stop() {
-  if (impl_) impl_->http.stop();
+  if (!impl_) return;
+  impl_->stop_requested = true;
+  if (!impl_->run_entered) return;  // run() has not started: it will see stop_requested
+  // run() has started: wait until httplib's loop is up (or run() is over), then stop it.
+  while (!impl_->http.is_running() && !impl_->run_exited) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  std::lock_guard lock(impl_->stop_mutex);
+  if (!impl_->stopped && !impl_->run_exited) {
+    impl_->stopped = true;
+    impl_->http.stop();
+  }
 }
 
 std::string ViewServer::url() const {

@@ -374,7 +374,7 @@ ApiResponse Session::save_locked(const std::string& body) {
   json j;
   try {
     j = json::parse(body);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e999
     throw BadRequest(std::string("body is not JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("name") || !j["name"].is_string()) {

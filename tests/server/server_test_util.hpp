@@ -4,9 +4,13 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -58,11 +62,30 @@ struct RawResponse {
   std::string body;
 };
 
-/// Sends `request` as is to 127.0.0.1:port and reads until the server closes.
-inline RawResponse raw_request(int port, const std::string& request) {
+/// True when `all` holds a status line, headers and a body of the announced Content-Length.
+inline bool response_complete(const std::string& all) {
+  const auto split = all.find("\r\n\r\n");
+  if (split == std::string::npos) return false;
+  std::string head = all.substr(0, split);
+  std::transform(head.begin(), head.end(), head.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const auto at = head.find("\r\ncontent-length:");
+  if (at == std::string::npos) return false;  // read until the server closes
+  const std::size_t length = std::strtoull(head.c_str() + at + 17, nullptr, 10);
+  return all.size() >= split + 4 + length;
+}
+
+/// Sends `request` as is to 127.0.0.1:port and reads until the server closes. The write side is
+/// left open (a half-close reads as a gone client to cpp-httplib, which then drops its answer);
+/// connect, send and every read time out after `timeout_s` so that a test never hangs.
+inline RawResponse raw_request(int port, const std::string& request, int timeout_s = 10) {
   RawResponse r;
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   if (fd < 0) return r;
+  timeval tv{};
+  tv.tv_sec = timeout_s;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));  // also bounds connect()
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<std::uint16_t>(port));
@@ -77,13 +100,13 @@ inline RawResponse raw_request(int port, const std::string& request) {
     if (n <= 0) break;
     sent += static_cast<std::size_t>(n);
   }
-  ::shutdown(fd, SHUT_WR);
   std::string all;
   char buf[65536];
   for (;;) {
     const auto n = ::recv(fd, buf, sizeof(buf), 0);
     if (n <= 0) break;
     all.append(buf, static_cast<std::size_t>(n));
+    if (response_complete(all)) break;  // a kept-alive connection would only time out
   }
   ::close(fd);
   const auto split = all.find("\r\n\r\n");
