@@ -162,7 +162,10 @@ describe('clothmix view in headless Chromium', () => {
     await page.waitForFunction(
         () => window.clothmix.loaded.result.version === window.clothmix.state.server.result.version,
         null, {timeout: 30_000});
-    await page.waitForTimeout(200);
+    // The response listener reads bodies asynchronously: poll for the new buffer (bounded).
+    for (let waited = 0; resultBuffers.length <= before && waited < 30_000; waited += 100) {
+      await page.waitForTimeout(100);
+    }
     assert.ok(resultBuffers.length > before, 'no new result frames after changing α');
     const a = framesPayload(resultBuffers[before - 1]);
     const b = framesPayload(resultBuffers.at(-1));
