@@ -8,6 +8,11 @@ function(clothmix_target_defaults target)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # GCC 12 at -O3 reports false -Wrestrict on std::string concatenation (GCC bug 105329).
     target_compile_options(${target} PRIVATE -Wno-restrict)
+    if(CLOTHMIX_SANITIZE)
+      # With sanitizers GCC 12 reports false -Wmaybe-uninitialized inside std::regex and
+      # std::function (libstdc++ headers, used by cpp-httplib).
+      target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+    endif()
   endif()
   if(CLOTHMIX_WERROR AND CLOTHMIX_TOP_LEVEL)
     target_compile_options(${target} PRIVATE -Werror)
