@@ -112,7 +112,8 @@ TEST_F(SessionTest, changing_alpha_resynthesises_the_result) {
 TEST_F(SessionTest, alpha_one_beta_zero_reproduces_the_target) {
   ASSERT_EQ(params(R"({"constraint":false,"alpha":1,"beta":0})").status, 200);
   const Frames X = session_->result_positions();
-  const Frames& target = tiny_motions()[0].X;
+  const auto motions = tiny_motions();  // a temporary: keep it alive while comparing
+  const Frames& target = motions[0].X;
   EXPECT_LT((X - target).cwiseAbs().maxCoeff(), 1e-5);  // cache float32 rounding
 }
 
