@@ -1,13 +1,14 @@
 // clothmix FastICA against scikit-learn's on the same generated, cloth-like data (docs/ica.md).
 //
-//   ica_bench [--rows M] [--cols N] [--components A] [--seeds S] [--restarts R] [--float32]
-//             [--dir DIR] [--python /usr/bin/python3] [--script bench/ica_sklearn.py]
+//   ica_bench [--rows M] [--cols N] [--components A] [--seeds S] [--sklearn-seeds S2]
+//             [--restarts R] [--no-float32] [--dir DIR] [--python /usr/bin/python3] [--script F]
 //
-// Generates x = A_true s + noise (A sources: smooth sines, smoothed squares, triangles, chirps
-// and sparse smooth bursts; Gaussian mixing into M rows), writes it to DIR/ica_x.npy, then runs
-// clothmix (this program with --child) and sklearn (the Python script) each in its own process so
-// that peak memory is measured per method. Prints seconds, their ratio, the Amari index of
-// W · A_true of the first seed and the worst over S seeds, and peak resident memory.
+// Generates x = A_true s + noise (A hard, cloth-like sources, see cloth_like_sources; Gaussian
+// mixing into M rows), writes it to DIR/ica_x.npy (and a float32 copy), then runs clothmix (this
+// program with --child: library defaults, one run, float32 storage) and sklearn (the Python
+// script) each in its own process so that peak memory is measured per method. Prints per seed the
+// Amari index of W · A_true, the worst source match and convergence of each, then seconds, their
+// ratio, the Amari index (first, mean, worst over the seeds) and peak resident memory.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -18,6 +19,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -52,18 +54,26 @@ Eigen::VectorXd smooth_noise(Index n, Index width, Rng& rng) {
   return out / std::sqrt(out.squaredNorm() / double(n));
 }
 
-/// k independent smooth sources over n frames, sub- and super-Gaussian: a slow sway (sine),
-/// saturated sway (tanh of smooth noise), cubed smooth noise, exponentiated smooth noise (skewed),
-/// sparse smooth bursts. Each zero-mean, unit-variance.
+/// k independent smooth sources over n frames, built to be as hard as cloth caches are:
+///   i % 5 == 0: slow sway, a sine of 1–5 cycles plus 0.3 smooth noise (similar sub-Gaussians:
+///               every fifth source has nearly the same distribution),
+///   i % 5 == 1: saturated sway, tanh(2.5 g) (sub-Gaussian),
+///   i % 5 == 2: cubed smooth noise g³ (super-Gaussian),
+///   i % 5 == 3: exponentiated smooth noise e^{1.2 g} (skewed),
+///   i % 5 == 4: sparse smooth bursts (g − 1.5)₊² (very super-Gaussian),
+/// and the last two (k ≥ 7) weak, near-Gaussian ones: g + 0.15 g² (slightly skewed) and
+/// sign(g) |g|^1.25 (slightly super-Gaussian), whose separation is the hardest.
+/// Each zero-mean, unit-variance; g is smooth Gaussian noise of width 3–9 frames.
 Eigen::MatrixXd cloth_like_sources(Index k, Index n, Rng& rng) {
   Eigen::MatrixXd s(k, n);
   for (Index i = 0; i < k; ++i) {
     const Eigen::VectorXd g = smooth_noise(n, 3 + 2 * (i % 4), rng);
-    const double f = 0.5 + 2.5 * rng.uniform(), phi = 2 * kPi * rng.uniform();
+    const double f = 1.0 + 4.0 * rng.uniform(), phi = 2 * kPi * rng.uniform();
+    const int kind = k >= 7 && i >= k - 2 ? int(5 + (i - (k - 2))) : int(i % 5);
     for (Index j = 0; j < n; ++j) {
       const double t = double(j) / double(n);
       double v = 0;
-      switch (i % 5) {
+      switch (kind) {
         case 0:
           v = std::sin(2 * kPi * f * t + phi) + 0.3 * g(j);
           break;
@@ -76,8 +86,14 @@ Eigen::MatrixXd cloth_like_sources(Index k, Index n, Rng& rng) {
         case 3:
           v = std::exp(1.2 * g(j));
           break;
-        default:
+        case 4:
           v = g(j) > 1.5 ? (g(j) - 1.5) * (g(j) - 1.5) : 0.0;
+          break;
+        case 5:
+          v = g(j) + 0.15 * g(j) * g(j);
+          break;
+        default:
+          v = (g(j) < 0 ? -1.0 : 1.0) * std::pow(std::abs(g(j)), 1.25);
           break;
       }
       s(i, j) = v;
@@ -86,6 +102,48 @@ Eigen::MatrixXd cloth_like_sources(Index k, Index n, Rng& rng) {
     s.row(i) /= std::sqrt(s.row(i).squaredNorm() / double(n));
   }
   return s;
+}
+
+/// How well the worst true source is recovered: min over true sources j of max over estimates i
+/// of |P_ij| / ‖P_i‖ (P = W A_true; ≈ the correlation of the estimate with the true source, as
+/// both are unit-variance). 1 = every source found; a pair left mixed at 45° gives ≈ 0.71.
+double worst_match(const Eigen::MatrixXd& p) {
+  const Eigen::VectorXd norms = p.rowwise().norm();
+  double worst = 1.0;
+  for (Index j = 0; j < p.cols(); ++j) {
+    double best = 0;
+    for (Index i = 0; i < p.rows(); ++i)
+      if (norms(i) > 0) best = std::max(best, std::abs(p(i, j)) / norms(i));
+    worst = std::min(worst, best);
+  }
+  return worst;
+}
+
+/// Reads a float32 C-order (N, m) .npy written by write_npy_matrix(xᵀ, float32) straight into an
+/// m × N column-major float matrix (no double copy, so the peak memory is the float32 one).
+Eigen::MatrixXf read_float32_transposed(const std::string& path, Index m, Index n) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw std::runtime_error("cannot open " + path);
+  unsigned char head[12];
+  if (std::fread(head, 1, 10, f) != 10) throw std::runtime_error("short npy " + path);
+  std::size_t len = std::size_t(head[8]) | (std::size_t(head[9]) << 8);
+  std::size_t skip = 10;
+  if (head[6] >= 2) {
+    if (std::fread(head + 10, 1, 2, f) != 2) throw std::runtime_error("short npy " + path);
+    len |= (std::size_t(head[10]) << 16) | (std::size_t(head[11]) << 24);
+    skip = 12;
+  }
+  std::string header(len, '\0');
+  if (std::fread(header.data(), 1, len, f) != len) throw std::runtime_error("short npy " + path);
+  if (header.find("<f4") == std::string::npos || header.find("False") == std::string::npos)
+    throw std::runtime_error("expected a float32 C-order npy: " + header);
+  (void)skip;
+  Eigen::MatrixXf x(m, n);
+  const std::size_t count = std::size_t(m) * std::size_t(n);
+  if (std::fread(x.data(), sizeof(float), count, f) != count)
+    throw std::runtime_error("truncated npy " + path);
+  std::fclose(f);
+  return x;
 }
 
 double cpu_seconds() {
@@ -119,74 +177,94 @@ std::string get(const std::map<std::string, std::string>& a, const std::string& 
   return it == a.end() ? def : it->second;
 }
 
-/// Child: decompose DATA for seeds 1..S and print one RESULT line.
+/// Child: decompose DATA for seeds 1..S, print one SEED line per seed and one RESULT line.
 int child(const std::map<std::string, std::string>& a) {
   const Eigen::MatrixXd a_true = clothmix::io::read_npy_matrix(get(a, "--a-true", ""));
   const int k = std::stoi(get(a, "--components", "30"));
   const int seeds = std::stoi(get(a, "--seeds", "1"));
   const bool f32 = get(a, "--float32", "0") == "1";
-  Eigen::MatrixXd x = clothmix::io::read_npy_matrix(get(a, "--child", ""));
+  Eigen::MatrixXd x;
   Eigen::MatrixXf xf;
-  if (f32) {
-    xf = x.cast<float>();
-    x.resize(0, 0);
-  }
+  if (f32)
+    xf = read_float32_transposed(get(a, "--child", ""), a_true.rows(),
+                                 std::stol(get(a, "--cols", "0")));
+  else
+    x = clothmix::io::read_npy_matrix(get(a, "--child", ""));
   std::vector<double> times, cpus, amaris;
   bool all_converged = true, any_disagree = false;
   double whiten_s = 0, ica_s = 0;
   std::string route;
+  int restarts_used = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
     ica::IcaOptions o;
     o.components = k;
     o.seed = std::uint64_t(seed);
-    o.restarts = std::stoi(get(a, "--restarts", "1"));
+    if (a.count("--restarts")) o.restarts = std::stoi(get(a, "--restarts", "1"));
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = cpu_seconds();
     const ica::IcaModel m = f32 ? ica::decompose(xf, o) : ica::decompose(x, o);
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     cpus.push_back(cpu_seconds() - c0);
-    amaris.push_back(ica::amari_index(m.unmixing, a_true));
-    all_converged = all_converged && m.report.converged;
-    any_disagree = any_disagree || m.report.restarts_disagree;
+    const Eigen::MatrixXd p = m.unmixing * a_true;
+    amaris.push_back(ica::amari_index(p));
+    const ica::IcaReport& r = m.report;
+    all_converged = all_converged && r.converged;
+    any_disagree = any_disagree || r.restarts_disagree;
+    restarts_used = std::max(restarts_used, int(r.runs.size()));
+    std::printf(
+        "SEED seed=%d amari=%.5f match=%.3f converged=%d iterations=%d change=%.2e runs=%zu "
+        "disagree=%d unstable=%zu seconds=%.4f\n",
+        seed, amaris.back(), worst_match(p), int(r.converged), r.iterations, r.final_change,
+        r.runs.size(), int(r.restarts_disagree), r.unstable_components.size(), times.back());
     if (seed == 1) {
-      whiten_s = m.report.seconds_whiten;
-      ica_s = m.report.seconds_fastica;
-      route = m.report.whitening_route;
+      whiten_s = r.seconds_whiten;
+      ica_s = r.seconds_fastica;
+      route = r.whitening_route;
     }
   }
   std::size_t worst = 0;
-  double mean = 0;
+  double mean = 0, amari_mean = 0;
   for (std::size_t i = 0; i < amaris.size(); ++i) {
     if (amaris[i] > amaris[worst]) worst = i;
     mean += times[i] / double(times.size());
+    amari_mean += amaris[i] / double(amaris.size());
   }
   std::printf(
       "RESULT cpu_first=%.4f seconds_first=%.4f seconds_mean=%.4f amari_first=%.5f "
-      "amari_worst=%.5f "
-      "worst_seed=%zu converged_all=%d peak_mb=%.1f whiten=%.4f fastica=%.4f route=%s "
-      "disagree=%d\n",
-      cpus[0], times[0], mean, amaris[0], amaris[worst], worst + 1, int(all_converged), peak_mb(),
-      whiten_s, ica_s, route.c_str(), int(any_disagree));
+      "amari_mean=%.5f amari_worst=%.5f worst_seed=%zu converged_all=%d peak_mb=%.1f "
+      "whiten=%.4f fastica=%.4f route=%s disagree=%d runs=%d\n",
+      cpus[0], times[0], mean, amaris[0], amari_mean, amaris[worst], worst + 1, int(all_converged),
+      peak_mb(), whiten_s, ica_s, route.c_str(), int(any_disagree), restarts_used);
   return 0;
 }
 
-std::map<std::string, std::string> run_and_parse(const std::string& cmd) {
+struct ChildOutput {
+  std::map<std::string, std::string> result;
+  std::vector<std::map<std::string, std::string>> seeds;
+};
+
+std::map<std::string, std::string> parse_fields(const std::string& s, std::size_t pos) {
   std::map<std::string, std::string> out;
+  while (pos < s.size()) {
+    const std::size_t sp = s.find_first_of(" \n", pos);
+    const std::string kv = s.substr(pos, sp - pos);
+    const std::size_t eq = kv.find('=');
+    if (eq != std::string::npos) out[kv.substr(0, eq)] = kv.substr(eq + 1);
+    if (sp == std::string::npos) break;
+    pos = sp + 1;
+  }
+  return out;
+}
+
+ChildOutput run_and_parse(const std::string& cmd) {
+  ChildOutput out;
   std::FILE* p = popen(cmd.c_str(), "r");
   if (!p) return out;
   char line[4096];
   while (std::fgets(line, sizeof line, p)) {
-    std::string s(line);
-    if (s.rfind("RESULT ", 0) != 0) continue;
-    std::size_t pos = 7;
-    while (pos < s.size()) {
-      const std::size_t sp = s.find_first_of(" \n", pos);
-      const std::string kv = s.substr(pos, sp - pos);
-      const std::size_t eq = kv.find('=');
-      if (eq != std::string::npos) out[kv.substr(0, eq)] = kv.substr(eq + 1);
-      if (sp == std::string::npos) break;
-      pos = sp + 1;
-    }
+    const std::string s(line);
+    if (s.rfind("RESULT ", 0) == 0) out.result = parse_fields(s, 7);
+    if (s.rfind("SEED ", 0) == 0) out.seeds.push_back(parse_fields(s, 5));
   }
   pclose(p);
   return out;
@@ -202,7 +280,7 @@ int main(int argc, char** argv) {
   const int k = std::stoi(get(a, "--components", "30"));
   const int seeds = std::stoi(get(a, "--seeds", "3"));
   const int sk_seeds = std::stoi(get(a, "--sklearn-seeds", std::to_string(seeds)));
-  const std::string restarts = get(a, "--restarts", "1");
+  const bool no_f32 = a.count("--no-float32") > 0;
   const std::string dir = get(a, "--dir", std::filesystem::temp_directory_path().string());
   const std::string python = get(a, "--python", "/usr/bin/python3");
   const std::string script =
@@ -216,48 +294,86 @@ int main(int argc, char** argv) {
   Eigen::MatrixXd x = a_true * s;
   for (Index j = 0; j < n; ++j)
     for (Index i = 0; i < m; ++i) x(i, j) += 1e-4 * rng.normal();
-  const std::string xpath = dir + "/ica_x.npy", apath = dir + "/ica_a_true.npy";
+  const std::string xpath = dir + "/ica_x.npy", x32path = dir + "/ica_x32t.npy",
+                    apath = dir + "/ica_a_true.npy";
   clothmix::io::write_npy_matrix(xpath, x);
+  if (!no_f32) clothmix::io::write_npy_matrix(x32path, x.transpose(), true);
   clothmix::io::write_npy_matrix(apath, a_true);
   x.resize(0, 0);
   std::printf("data: %ld x %ld, %d sources/components, written to %s\n", long(m), long(n), k,
               xpath.c_str());
 
   const std::string self = argv[0];
-  const std::string common = " --a-true " + apath + " --components " + std::to_string(k) +
-                             " --seeds " + std::to_string(seeds) + " --restarts " + restarts;
+  std::string common = " --a-true " + apath + " --components " + std::to_string(k) + " --seeds " +
+                       std::to_string(seeds) + " --cols " + std::to_string(n);
+  if (a.count("--restarts")) common += " --restarts " + get(a, "--restarts", "1");
   auto ours = run_and_parse(self + " --child " + xpath + common);
-  auto ours32 = run_and_parse(self + " --child " + xpath + common + " --float32");
+  // One FastICA run, the same work as one sklearn fit (unless --restarts was given).
+  ChildOutput ours1;
+  if (!a.count("--restarts"))
+    ours1 = run_and_parse(self + " --child " + xpath + common + " --restarts 1");
+  ChildOutput ours32;
+  if (!no_f32) ours32 = run_and_parse(self + " --child " + x32path + common + " --float32");
   auto sk = run_and_parse("OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 " + python + " " + script +
                           " " + xpath + " " + apath + " " + std::to_string(k) + " " +
                           std::to_string(sk_seeds) + " 200 1e-4");
+  std::printf(
+      "restarts per clothmix run: %s (runs used, at most: %s); seeds: clothmix %d, "
+      "sklearn %d\n",
+      a.count("--restarts") ? get(a, "--restarts", "").c_str() : "library default",
+      ours.result["runs"].c_str(), seeds, sk_seeds);
+  std::printf(
+      "per seed (amari = Amari index of W A_true, 0 = perfect; match = worst source's "
+      "|correlation| with its best estimate, 1 = perfect):\n");
+  auto show_seeds = [](const char* name, ChildOutput& r) {
+    for (auto& sd : r.seeds) {
+      std::printf("  %-20s seed %-3s amari %s  match %s  converged %s  iterations %s", name,
+                  sd["seed"].c_str(), sd["amari"].c_str(), sd["match"].c_str(),
+                  sd["converged"].c_str(), sd["iterations"].c_str());
+      if (sd.count("runs"))
+        std::printf("  runs %s  restarts disagree %s  unstable components %s", sd["runs"].c_str(),
+                    sd["disagree"].c_str(), sd["unstable"].c_str());
+      std::printf("\n");
+    }
+  };
+  show_seeds("clothmix (double)", ours);
+  show_seeds("clothmix (1 run)", ours1);
+  show_seeds("sklearn FastICA", sk);
   auto show = [](const char* name, std::map<std::string, std::string>& r) {
     std::printf(
-        "%-20s cpu %8s s  wall %8s s (mean %8s)  amari first %8s worst %8s (seed %s)  converged %s "
-        " "
-        "peak %8s MB",
+        "%-20s cpu %8s s  wall %8s s (mean %8s)  amari first %8s mean %8s worst %8s (seed %s)  "
+        "converged %s  peak %8s MB",
         name, r["cpu_first"].c_str(), r["seconds_first"].c_str(), r["seconds_mean"].c_str(),
-        r["amari_first"].c_str(), r["amari_worst"].c_str(), r["worst_seed"].c_str(),
-        r["converged_all"].c_str(), r["peak_mb"].c_str());
+        r["amari_first"].c_str(), r["amari_mean"].c_str(), r["amari_worst"].c_str(),
+        r["worst_seed"].c_str(), r["converged_all"].c_str(), r["peak_mb"].c_str());
     if (r.count("route"))
       std::printf("  [whiten %s s, fastica %s s, %s, restarts disagree %s]", r["whiten"].c_str(),
                   r["fastica"].c_str(), r["route"].c_str(), r["disagree"].c_str());
     std::printf("\n");
   };
-  std::printf("restarts per clothmix run: %s; seeds: clothmix %d, sklearn %d\n", restarts.c_str(),
-              seeds, sk_seeds);
-  show("clothmix (double)", ours);
-  show("clothmix (float32)", ours32);
-  show("sklearn FastICA", sk);
-  if (!ours["cpu_first"].empty() && !sk["cpu_first"].empty() && !ours32["cpu_first"].empty())
-    std::printf(
-        "speed-up vs sklearn, first seed, CPU time (wall): double %.1fx (%.1fx), float32 %.1fx "
-        "(%.1fx)\n",
-        std::stod(sk["cpu_first"]) / std::stod(ours["cpu_first"]),
-        std::stod(sk["seconds_first"]) / std::stod(ours["seconds_first"]),
-        std::stod(sk["cpu_first"]) / std::stod(ours32["cpu_first"]),
-        std::stod(sk["seconds_first"]) / std::stod(ours32["seconds_first"]));
+  show("clothmix (double)", ours.result);
+  if (!ours1.result.empty()) show("clothmix (1 run)", ours1.result);
+  if (!no_f32) show("clothmix (float32)", ours32.result);
+  show("sklearn FastICA", sk.result);
+  auto num = [](std::map<std::string, std::string>& r, const char* key) {
+    return r[key].empty() ? 0.0 : std::stod(r[key]);
+  };
+  if (num(ours.result, "cpu_first") > 0 && num(sk.result, "cpu_first") > 0) {
+    std::printf("speed-up vs sklearn, first seed, CPU time (wall): double %.1fx (%.1fx)",
+                num(sk.result, "cpu_first") / num(ours.result, "cpu_first"),
+                num(sk.result, "seconds_first") / num(ours.result, "seconds_first"));
+    if (num(ours32.result, "cpu_first") > 0)
+      std::printf(", float32 %.1fx (%.1fx)",
+                  num(sk.result, "cpu_first") / num(ours32.result, "cpu_first"),
+                  num(sk.result, "seconds_first") / num(ours32.result, "seconds_first"));
+    if (num(ours1.result, "cpu_first") > 0)
+      std::printf(", one run %.1fx (%.1fx)",
+                  num(sk.result, "cpu_first") / num(ours1.result, "cpu_first"),
+                  num(sk.result, "seconds_first") / num(ours1.result, "seconds_first"));
+    std::printf("\n");
+  }
   std::filesystem::remove(xpath);
+  std::filesystem::remove(x32path);
   std::filesystem::remove(apath);
   return 0;
 }

@@ -3,7 +3,7 @@
 
 usage: ica_sklearn.py DATA.npy A_TRUE.npy COMPONENTS SEEDS MAX_ITER TOL
 DATA is m x N (rows = signals, columns = samples); sklearn gets its transpose (samples x
-features). Prints one line: RESULT cpu_first=.. seconds_first=.. seconds_mean=.. amari_first=.. amari_worst=..
+features). Prints a SEED line per seed and one line: RESULT cpu_first=.. seconds_first=.. seconds_mean=.. amari_first=.. amari_worst=..
 worst_seed=.. converged_all=.. peak_mb=..  Run single-threaded: OPENBLAS_NUM_THREADS=1.
 """
 import os
@@ -30,6 +30,12 @@ def amari_index(p):
     return (rows + cols) / (2.0 * n * (n - 1))
 
 
+def worst_match(p):
+    """Same as worst_match in ica_bench.cpp: min over true sources of max |P_ij| / |P_i|."""
+    q = np.abs(p) / np.linalg.norm(p, axis=1, keepdims=True)
+    return q.max(axis=0).min()
+
+
 def main():
     data, a_true_path, k, seeds, max_iter, tol = sys.argv[1:7]
     x = np.load(data)
@@ -48,11 +54,15 @@ def main():
             times.append(time.perf_counter() - t0)
             cpus.append(time.process_time() - c0)
         converged.append(not any(issubclass(w.category, ConvergenceWarning) for w in caught))
-        amaris.append(amari_index(ica.components_ @ a_true))
+        p = ica.components_ @ a_true
+        amaris.append(amari_index(p))
+        print(f"SEED seed={seed} amari={amaris[-1]:.5f} match={worst_match(p):.3f} "
+              f"converged={int(converged[-1])} iterations={ica.n_iter_} seconds={times[-1]:.4f}",
+              flush=True)
     worst = int(np.argmax(amaris))
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f"RESULT cpu_first={cpus[0]:.4f} seconds_first={times[0]:.4f} seconds_mean={np.mean(times):.4f} "
-          f"amari_first={amaris[0]:.5f} amari_worst={amaris[worst]:.5f} worst_seed={worst + 1} "
+          f"amari_first={amaris[0]:.5f} amari_mean={np.mean(amaris):.5f} amari_worst={amaris[worst]:.5f} worst_seed={worst + 1} "
           f"converged_all={int(all(converged))} peak_mb={peak_mb:.1f}", flush=True)
 
 

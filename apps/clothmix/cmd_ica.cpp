@@ -31,7 +31,8 @@ struct IcaArgs {
   ica::Nonlinearity fun = ica::Nonlinearity::LogCosh;
   double alpha = 1.0;
   std::uint64_t seed = 1;
-  int restarts = 1;
+  int restarts = ica::IcaOptions{}.restarts;
+  int max_restarts = ica::IcaOptions{}.max_restarts;
   int max_iter = 200;
   double tol = 1e-4;
   ica::WhitenRoute route = ica::WhitenRoute::Auto;
@@ -52,7 +53,8 @@ nlohmann::json report_json(const IcaArgs& args, const ica::IcaModel& model, Inde
                     {"final_change", run.final_change},
                     {"converged", run.converged},
                     {"total_negentropy", run.total_negentropy},
-                    {"amari_to_kept", run.amari_to_kept}});
+                    {"amari_to_kept", run.amari_to_kept},
+                    {"reproduced_components", run.reproduced}});
   return {
       {"input", {{"file", args.input}, {"rows", rows}, {"cols", cols}}},
       {"components", r.components},
@@ -64,10 +66,18 @@ nlohmann::json report_json(const IcaArgs& args, const ica::IcaModel& model, Inde
       {"final_change", r.final_change},
       {"converged", r.converged},
       {"negentropy", r.negentropy},
+      {"component_change", r.component_change},
+      {"component_iterations", r.component_iterations},
+      {"unconverged_components", r.unconverged_components},
       {"restarts", r.restarts},
       {"kept_restart", r.kept_restart},
+      {"component_agreement", r.component_agreement},
+      {"unstable_components", r.unstable_components},
+      {"jarque_bera", r.jarque_bera},
+      {"gaussian_components", r.gaussian_components},
       {"restarts_disagree", r.restarts_disagree},
       {"restart_max_amari", r.restart_max_amari},
+      {"warnings", ica::trust_warnings(r)},
       {"runs", runs},
       {"seconds",
        {{"read", seconds_read},
@@ -105,6 +115,7 @@ void run_ica(const IcaArgs& args, const GlobalOptions& global) {
   o.logcosh_alpha = args.alpha;
   o.seed = args.seed;
   o.restarts = args.restarts;
+  o.max_restarts = args.max_restarts;
   o.max_iter = args.max_iter;
   o.tol = args.tol;
   o.route = args.route;
@@ -134,11 +145,8 @@ void run_ica(const IcaArgs& args, const GlobalOptions& global) {
     fmt::print(stderr, "ica: {} components ({} route), {:.4f} of the variance, {} iterations, {}\n",
                r.components, r.whitening_route, r.explained_variance, r.iterations,
                r.converged ? "converged" : "NOT converged");
-    if (r.restarts_disagree)
-      fmt::print(stderr,
-                 "ica: warning: restarts disagree (largest Amari index {:.3f} to the kept run); "
-                 "the separation may not be unique — try more restarts or iterations\n",
-                 r.restart_max_amari);
+    for (const std::string& line : ica::trust_warnings(r))
+      fmt::print(stderr, "ica: warning: {}\n", line);
   }
 }
 
@@ -171,8 +179,12 @@ void register_ica(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(1.0, 2.0));
   cmd->add_option("--seed", args->seed, "Random seed (default 1)");
   cmd->add_option("--restarts", args->restarts,
-                  "FastICA runs; the best negentropy wins (default 1)")
+                  "FastICA runs; the best negentropy wins (default 3)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-restarts", args->max_restarts,
+                  "Add runs (up to this many in all) while some component is reproduced by no "
+                  "other run (default 0: none)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-iter", args->max_iter, "Iteration limit per run (default 200)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--tol", args->tol, "Convergence tolerance (default 1e-4)")

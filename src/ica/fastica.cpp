@@ -63,8 +63,9 @@ struct Contrast {
     }
   }
 
-  /// E G(ν) for ν ~ N(0, 1), by composite Simpson quadrature on [−12, 12].
-  double gaussian_mean() const {
+  /// E G(ν) (p = 1) or E G(ν)² (p = 2) for ν ~ N(0, 1), by composite Simpson quadrature on
+  /// [−12, 12].
+  double gaussian_moment(int p) const {
     constexpr int kIntervals = 4800;
     constexpr double kLo = -12.0, kHi = 12.0;
     const double h = (kHi - kLo) / kIntervals;
@@ -73,7 +74,8 @@ struct Contrast {
     for (int i = 0; i <= kIntervals; ++i) {
       const double u = kLo + h * i;
       const double wgt = (i == 0 || i == kIntervals) ? 1.0 : (i % 2 ? 4.0 : 2.0);
-      sum += wgt * big_g(u) * c * std::exp(-0.5 * u * u);
+      const double g = big_g(u);
+      sum += wgt * (p == 2 ? g * g : g) * c * std::exp(-0.5 * u * u);
     }
     return sum * h / 3.0;
   }
@@ -89,6 +91,8 @@ Eigen::MatrixXd sym_decorrelation(const Eigen::MatrixXd& w) {
 struct RunResult {
   Eigen::MatrixXd w;
   IcaRun run;
+  Eigen::VectorXd change;  ///< per row of w, the last change
+  std::vector<int> iters;  ///< per row of w, the iterations spent
 };
 
 void cancel_check(const ProgressCallback& cb, int restart, int restarts, int it, int max_iter,
@@ -112,8 +116,9 @@ RunResult run_parallel(const Eigen::MatrixXd& z, Eigen::MatrixXd w, const Contra
     c.apply(u, gu, dg);
     Eigen::MatrixXd w1 = gu * z.transpose() * inv_n - dg.asDiagonal() * w;
     w1 = sym_decorrelation(w1);
-    const double change =
-        ((w1.cwiseProduct(w)).rowwise().sum().cwiseAbs().array() - 1.0).abs().maxCoeff();
+    // As scikit-learn: max_i |1 − |⟨w1_i, w_i⟩||, kept per row to name rotating components.
+    r.change = ((w1.cwiseProduct(w)).rowwise().sum().cwiseAbs().array() - 1.0).abs().matrix();
+    const double change = r.change.maxCoeff();
     w = std::move(w1);
     r.run.iterations = it;
     r.run.final_change = change;
@@ -124,6 +129,8 @@ RunResult run_parallel(const Eigen::MatrixXd& z, Eigen::MatrixXd w, const Contra
     }
   }
   r.w = std::move(w);
+  r.iters.assign(static_cast<std::size_t>(r.w.rows()), r.run.iterations);
+  if (r.change.size() != r.w.rows()) r.change = Eigen::VectorXd::Zero(r.w.rows());
   return r;
 }
 
@@ -134,6 +141,8 @@ RunResult run_deflation(const Eigen::MatrixXd& z, const Eigen::MatrixXd& w0, con
   Eigen::MatrixXd w = Eigen::MatrixXd::Zero(a, a);
   RunResult r;
   r.run.converged = true;
+  r.change = Eigen::VectorXd::Zero(a);
+  r.iters.assign(static_cast<std::size_t>(a), 0);
   Eigen::MatrixXd u, gu;
   Eigen::VectorXd dg;
   for (Index j = 0; j < a; ++j) {
@@ -160,6 +169,8 @@ RunResult run_deflation(const Eigen::MatrixXd& z, const Eigen::MatrixXd& w0, con
       }
     }
     w.row(j) = wj;
+    r.change(j) = change;
+    r.iters[static_cast<std::size_t>(j)] = its;
     r.run.iterations = std::max(r.run.iterations, its);
     r.run.final_change = std::max(r.run.final_change, change);
     r.run.converged = r.run.converged && conv;
@@ -188,12 +199,66 @@ Eigen::VectorXd negentropies(const Eigen::MatrixXd& s, const Contrast& c, double
   return j;
 }
 
+/// The kept run: the largest total negentropy among converged runs (among all when none
+/// converged); ties keep the earlier run.
+std::size_t best_run(const std::vector<RunResult>& results) {
+  const bool any_converged = std::any_of(results.begin(), results.end(),
+                                         [](const RunResult& r) { return r.run.converged; });
+  std::size_t best = 0;
+  bool have = false;
+  for (std::size_t r = 0; r < results.size(); ++r) {
+    if (any_converged && !results[r].run.converged) continue;
+    if (!have || results[r].run.total_negentropy > results[best].run.total_negentropy) {
+      best = r;
+      have = true;
+    }
+  }
+  return best;
+}
+
+/// Per row i of the kept rotation, max over the other runs r and their rows j of
+/// |⟨w_kept,i, w_r,j⟩| (rows are unit vectors, so this is the |cosine| of the best match).
+Eigen::VectorXd component_agreement(const std::vector<RunResult>& results, std::size_t best) {
+  const Eigen::MatrixXd& wk = results[best].w;
+  Eigen::VectorXd agree = Eigen::VectorXd::Zero(wk.rows());
+  for (std::size_t r = 0; r < results.size(); ++r) {
+    if (r == best) continue;
+    const Eigen::MatrixXd p = (wk * results[r].w.transpose()).cwiseAbs();
+    agree = agree.cwiseMax(p.rowwise().maxCoeff());
+  }
+  return agree;
+}
+
+/// Per row of s (k × N, rows zero-mean and unit-variance up to rounding): N/6 (S² + K²/4).
+Eigen::VectorXd jarque_bera(const Eigen::MatrixXd& s) {
+  const double n = double(s.cols());
+  Eigen::VectorXd jb(s.rows());
+  for (Index i = 0; i < s.rows(); ++i) {
+    const Eigen::ArrayXd v = s.row(i).array() - s.row(i).mean();
+    const double m2 = v.square().mean();
+    if (!(m2 > 0)) {
+      jb(i) = 0;
+      continue;
+    }
+    const double skew = v.cube().mean() / std::pow(m2, 1.5);
+    const double kurt = v.square().square().mean() / (m2 * m2) - 3.0;
+    jb(i) = n / 6.0 * (skew * skew + 0.25 * kurt * kurt);
+  }
+  return jb;
+}
+
 void validate_options(const IcaOptions& o) {
   if (o.max_iter < 1)
     throw UsageError(fmt::format("ica: max_iter = {} (expected ≥ 1)", o.max_iter));
   if (!(o.tol > 0)) throw UsageError(fmt::format("ica: tol = {} (expected > 0)", o.tol));
   if (o.restarts < 1)
     throw UsageError(fmt::format("ica: restarts = {} (expected ≥ 1)", o.restarts));
+  if (!(o.gaussian_threshold >= 0))
+    throw UsageError(
+        fmt::format("ica: gaussian_threshold = {} (expected ≥ 0)", o.gaussian_threshold));
+  if (!(o.restart_tolerance > 0 && o.restart_tolerance < 1))
+    throw UsageError(
+        fmt::format("ica: restart_tolerance = {} (expected in (0, 1))", o.restart_tolerance));
   if (o.fun == Nonlinearity::LogCosh && !(o.logcosh_alpha >= 1 && o.logcosh_alpha <= 2))
     throw UsageError(fmt::format("ica: logcosh alpha = {} (expected in [1, 2])", o.logcosh_alpha));
 }
@@ -211,6 +276,31 @@ WhitenOptions whiten_options(const IcaOptions& o) {
   return w;
 }
 
+/// Puts the per-component report fields of fastica_rotation (rotation row order) into the output
+/// order: entry i of the result is entry order[i] of the input; index lists are mapped and sorted.
+void permute_report(IcaReport& r, const std::vector<Index>& order) {
+  auto permute = [&](auto& v) {
+    if (v.size() != order.size()) return;
+    auto out = v;
+    for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[static_cast<std::size_t>(order[i])];
+    v = std::move(out);
+  };
+  permute(r.negentropy);
+  permute(r.component_change);
+  permute(r.component_iterations);
+  permute(r.component_agreement);
+  permute(r.jarque_bera);
+  std::vector<int> where(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) where[static_cast<std::size_t>(order[i])] = int(i);
+  auto remap = [&](std::vector<int>& idx) {
+    for (int& i : idx) i = where[static_cast<std::size_t>(i)];
+    std::sort(idx.begin(), idx.end());
+  };
+  remap(r.unconverged_components);
+  remap(r.unstable_components);
+  remap(r.gaussian_components);
+}
+
 IcaModel assemble(const Whitening& wh, const Eigen::MatrixXd& w_rot, IcaReport report) {
   const Index a = w_rot.rows();
   const double sqrt_n = std::sqrt(double(wh.z.cols()));
@@ -221,12 +311,8 @@ IcaModel assemble(const Whitening& wh, const Eigen::MatrixXd& w_rot, IcaReport r
   std::iota(order.begin(), order.end(), Index{0});
   std::stable_sort(order.begin(), order.end(), [&](Index i, Index j) { return var(i) > var(j); });
   Eigen::MatrixXd wr(a, a);
-  std::vector<double> negentropy(static_cast<std::size_t>(a));
-  for (Index i = 0; i < a; ++i) {
-    wr.row(i) = w_rot.row(order[static_cast<std::size_t>(i)]);
-    negentropy[static_cast<std::size_t>(i)] =
-        report.negentropy[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])];
-  }
+  for (Index i = 0; i < a; ++i) wr.row(i) = w_rot.row(order[static_cast<std::size_t>(i)]);
+  permute_report(report, order);
   IcaModel model;
   // A = U Σ W_rᵀ / √N (m × a).
   model.mixing.noalias() = wh.basis * (wh.singular.asDiagonal() * wr.transpose() / sqrt_n);
@@ -244,7 +330,6 @@ IcaModel assemble(const Whitening& wh, const Eigen::MatrixXd& w_rot, IcaReport r
       (wr * (sqrt_n * wh.singular.cwiseInverse()).asDiagonal()) * wh.basis.transpose();
   model.sources.noalias() = wr * wh.z;
   model.mean = wh.mean;
-  report.negentropy = std::move(negentropy);
   report.component_variance.resize(static_cast<std::size_t>(a));
   for (Index i = 0; i < a; ++i)
     report.component_variance[static_cast<std::size_t>(i)] =
@@ -281,9 +366,12 @@ Eigen::MatrixXd fastica_rotation(const Eigen::Ref<const Eigen::MatrixXd>& z_in, 
     throw UsageError(fmt::format("ica: w_init is {} × {} (expected {} × {}, the component count)",
                                  o.w_init.rows(), o.w_init.cols(), a, a));
   const Contrast c{o.fun, o.logcosh_alpha};
-  const double gauss_mean = c.gaussian_mean();
+  const double gauss_mean = c.gaussian_moment(1);
   std::vector<RunResult> results;
-  for (int r = 0; r < o.restarts; ++r) {
+  const int cap = o.restarts > 1 ? std::max(o.restarts, o.max_restarts) : 1;
+  std::size_t best = 0;
+  Eigen::VectorXd agreement;  // per row of the kept run, best |cos| with another run
+  for (int r = 0; r < cap; ++r) {
     Eigen::MatrixXd w0;
     if (r == 0 && o.init == InitMode::Identity)
       w0 = Eigen::MatrixXd::Identity(a, a);
@@ -296,39 +384,109 @@ Eigen::MatrixXd fastica_rotation(const Eigen::Ref<const Eigen::MatrixXd>& z_in, 
     const Eigen::MatrixXd s = res.w * z;
     res.run.total_negentropy = negentropies(s, c, gauss_mean).sum();
     results.push_back(std::move(res));
-  }
-  // Keep the best total negentropy among converged runs (among all when none converged).
-  const bool any_converged = std::any_of(results.begin(), results.end(),
-                                         [](const RunResult& r) { return r.run.converged; });
-  std::size_t best = 0;
-  bool have = false;
-  for (std::size_t r = 0; r < results.size(); ++r) {
-    if (any_converged && !results[r].run.converged) continue;
-    if (!have || results[r].run.total_negentropy > results[best].run.total_negentropy) {
-      best = r;
-      have = true;
-    }
+    if (int(results.size()) < o.restarts) continue;
+    best = best_run(results);
+    agreement = results.size() > 1 ? component_agreement(results, best) : Eigen::VectorXd();
+    // Every kept component reproduced by some other run: no need for extra runs.
+    if (agreement.size() == 0 || agreement.minCoeff() >= 1.0 - o.restart_tolerance) break;
   }
   report.runs.clear();
   report.restart_max_amari = 0;
+  const Eigen::MatrixXd& wk = results[best].w;
   for (std::size_t r = 0; r < results.size(); ++r) {
     IcaRun run = results[r].run;
-    run.amari_to_kept =
-        r == best ? 0.0 : amari_index(Eigen::MatrixXd(results[best].w * results[r].w.transpose()));
+    const Eigen::MatrixXd p = wk * results[r].w.transpose();
+    run.amari_to_kept = r == best ? 0.0 : amari_index(p);
+    run.reproduced =
+        int((p.cwiseAbs().rowwise().maxCoeff().array() >= 1.0 - o.restart_tolerance).count());
     report.restart_max_amari = std::max(report.restart_max_amari, run.amari_to_kept);
     report.runs.push_back(run);
   }
-  report.restarts = o.restarts;
+  report.restarts = int(results.size());
   report.kept_restart = int(best);
-  report.restarts_disagree = report.restart_max_amari > o.restart_tolerance;
   const RunResult& kept = results[best];
   report.iterations = kept.run.iterations;
   report.final_change = kept.run.final_change;
   report.converged = kept.run.converged;
   const Eigen::VectorXd neg = negentropies(kept.w * z, c, gauss_mean);
   report.negentropy.assign(neg.data(), neg.data() + neg.size());
+  report.component_change.assign(kept.change.data(), kept.change.data() + kept.change.size());
+  report.component_iterations = kept.iters;
+  report.unconverged_components.clear();
+  for (Index i = 0; i < a; ++i)
+    if (!(kept.change(i) < o.tol)) report.unconverged_components.push_back(int(i));
+  report.component_agreement.assign(agreement.data(), agreement.data() + agreement.size());
+  report.unstable_components.clear();
+  for (Index i = 0; i < agreement.size(); ++i)
+    if (agreement(i) < 1.0 - o.restart_tolerance) report.unstable_components.push_back(int(i));
+  report.restarts_disagree = !report.unstable_components.empty();
+  const Eigen::VectorXd jb = jarque_bera(kept.w * z);
+  report.jarque_bera.assign(jb.data(), jb.data() + jb.size());
+  report.gaussian_components.clear();
+  for (Index i = 0; i < a; ++i)
+    if (jb(i) < o.gaussian_threshold) report.gaussian_components.push_back(int(i));
+  if (report.gaussian_components.size() < 2) report.gaussian_components.clear();
   report_progress(o.progress, {"fastica", 1.0, "done"});
   return kept.w;
+}
+
+std::vector<std::string> trust_warnings(const IcaReport& r) {
+  std::vector<std::string> out;
+  auto at = [](const std::vector<double>& v, int i) {
+    return std::size_t(i) < v.size() ? v[std::size_t(i)] : 0.0;
+  };
+  auto list = [&](const std::vector<int>& idx, const std::vector<double>& v, const char* fmt_v) {
+    std::string s;
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      if (k == 8) {
+        s += fmt::format(", … ({} in all)", idx.size());
+        break;
+      }
+      s += fmt::format(fmt::runtime(k ? ", {} ({}" : "{} ({}"), idx[k],
+                       fmt::format(fmt::runtime(fmt_v), at(v, idx[k])));
+      s += ")";
+    }
+    return s;
+  };
+  // Median negentropy of the settled components, as the yardstick for "near-Gaussian".
+  std::vector<double> settled;
+  for (std::size_t i = 0; i < r.negentropy.size(); ++i)
+    if (std::find(r.unconverged_components.begin(), r.unconverged_components.end(), int(i)) ==
+        r.unconverged_components.end())
+      settled.push_back(r.negentropy[i]);
+  std::sort(settled.begin(), settled.end());
+  const double median = settled.empty() ? 0.0 : settled[settled.size() / 2];
+  if (!r.converged) {
+    const std::string settled_note =
+        settled.empty()
+            ? std::string("no component has settled: raise max_iter or check the data")
+            : fmt::format(
+                  "median negentropy of the settled ones {:.2e}. Rotating components far below "
+                  "that are near-Gaussian and cannot be separated from each other (their "
+                  "mixing is arbitrary); the settled ones are usable",
+                  median);
+    out.push_back(
+        fmt::format("FastICA did not converge: after {} iterations the change is {:.2e}; {} of {} "
+                    "components keep rotating — component (negentropy): {}; {}",
+                    r.iterations, r.final_change, r.unconverged_components.size(), r.components,
+                    list(r.unconverged_components, r.negentropy, "{:.2e}"), settled_note));
+  }
+  if (r.restarts_disagree) {
+    out.push_back(fmt::format(
+        "restarts disagree: {} of {} components were reproduced by none of the other {} runs — "
+        "component (best |cos| with another run): {}; their separation depends on the start "
+        "(try more restarts or iterations, or fewer components)",
+        r.unstable_components.size(), r.components, r.restarts - 1,
+        list(r.unstable_components, r.component_agreement, "{:.3f}")));
+  }
+  if (!r.gaussian_components.empty()) {
+    out.push_back(fmt::format(
+        "{} components are near-Gaussian (Jarque–Bera statistic below the threshold, as "
+        "Gaussian noise of this many samples) — component (Jarque–Bera): {}; their mutual "
+        "rotation is not identifiable, whatever FastICA reports: treat them as one subspace",
+        r.gaussian_components.size(), list(r.gaussian_components, r.jarque_bera, "{:.1f}")));
+  }
+  return out;
 }
 
 IcaModel decompose(const Eigen::Ref<const Eigen::MatrixXd>& x, const IcaOptions& options) {

@@ -33,6 +33,15 @@ if(CMAKE_SCRIPT_MODE_FILE)
     string(JSON route GET "${json}" whitening_route)
     string(JSON ev GET "${json}" explained_variance)
     string(JSON tw GET "${json}" seconds whiten)
+    string(JSON nchange LENGTH "${json}" component_change)
+    string(JSON nunconv LENGTH "${json}" unconverged_components)
+    string(JSON nunstable LENGTH "${json}" unstable_components)
+    string(JSON nwarn LENGTH "${json}" warnings)
+    # Converged (checked below), so nothing keeps rotating; unstable/warnings must exist.
+    if(NOT nchange EQUAL k OR NOT nunconv EQUAL 0)
+      message(FATAL_ERROR "report.json: component_change ${nchange} entries, "
+                          "unconverged ${nunconv}, unstable ${nunstable}, warnings ${nwarn}")
+    endif()
     if(DEFINED EXPECT_COMPONENTS AND NOT k EQUAL EXPECT_COMPONENTS)
       message(FATAL_ERROR "report.json: components ${k}, expected ${EXPECT_COMPONENTS}")
     endif()
@@ -75,6 +84,9 @@ clothmix_ica_cli_test(writes_model_and_report
 clothmix_ica_cli_test(chooses_components_by_variance
   ARGS -q ica mixture.npy --variance 0.9999 --algorithm deflation --fun exp -o out_v
   CODE 0 OUT out_v COMPONENTS 5)
+clothmix_ica_cli_test(warns_which_components_keep_rotating
+  ARGS ica mixture.npy -k 5 --restarts 1 --max-iter 2 -o out_nc
+  CODE 0 ERR "did not converge.*components keep rotating")
 clothmix_ica_cli_test(rejects_nan_naming_file
   ARGS ica nan.npy -k 3 -o out_nan CODE 3 ERR "nan.npy.*finite" NO_OUT out_nan)
 clothmix_ica_cli_test(rejects_one_row_matrix

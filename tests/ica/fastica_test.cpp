@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cstring>
 #include <string>
+#include <thread>
 #include <tuple>
 
 #include "clothmix/core/error.hpp"
@@ -239,6 +241,167 @@ TEST(Decompose, ReportsDisagreementWhenRunsStopEarly) {
   EXPECT_FALSE(m.report.converged);
   EXPECT_TRUE(m.report.restarts_disagree);
   EXPECT_GT(m.report.restart_max_amari, 0.05);
+}
+
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * std::size_t(a.size())) == 0;
+}
+
+bool same_model(const IcaModel& a, const IcaModel& b) {
+  return same_bits(a.mixing, b.mixing) && same_bits(a.unmixing, b.unmixing) &&
+         same_bits(a.sources, b.sources) && same_bits(a.mean, b.mean) &&
+         a.report.iterations == b.report.iterations && a.report.restarts == b.report.restarts &&
+         a.report.negentropy == b.report.negentropy;
+}
+
+// clothmix never enables OpenMP, so Eigen's thread count must not matter; concurrent calls from
+// two threads must not either (no shared state). Each whitening route, both storage types.
+TEST(Determinism, SameBitsForEigenThreadCountsRepeatsAndConcurrentCalls) {
+  const Problem p = mixture(300, 700);
+  const int saved = Eigen::nbThreads();
+  for (WhitenRoute route : {WhitenRoute::Gram, WhitenRoute::Randomized, WhitenRoute::Dense}) {
+    IcaOptions o;
+    o.components = 5;
+    o.restarts = 2;
+    o.seed = 11;
+    o.route = route;
+    Eigen::setNbThreads(1);
+    const IcaModel one = decompose(p.x, o);
+    const IcaModel one_again = decompose(p.x, o);
+    Eigen::setNbThreads(2);
+    const IcaModel two = decompose(p.x, o);
+    Eigen::setNbThreads(saved);
+    EXPECT_TRUE(same_model(one, one_again)) << int(route);
+    EXPECT_TRUE(same_model(one, two)) << int(route);
+    IcaModel ta, tb;
+    std::thread a([&] { ta = decompose(p.x, o); });
+    std::thread b([&] { tb = decompose(p.x, o); });
+    a.join();
+    b.join();
+    EXPECT_TRUE(same_model(one, ta)) << int(route);
+    EXPECT_TRUE(same_model(one, tb)) << int(route);
+    const Eigen::MatrixXf xf = p.x.cast<float>();
+    Eigen::setNbThreads(1);
+    const IcaModel f1 = decompose(xf, o);
+    Eigen::setNbThreads(2);
+    const IcaModel f2 = decompose(xf, o);
+    Eigen::setNbThreads(saved);
+    EXPECT_TRUE(same_model(f1, f2)) << int(route);
+  }
+}
+
+TEST(Trust, PerComponentConvergenceIsReportedInOutputOrder) {
+  const Problem p = mixture();
+  IcaOptions o;
+  o.components = 5;
+  o.restarts = 1;
+  o.max_iter = 3;  // too few: some components are still moving
+  const IcaModel m = decompose(p.x, o);
+  ASSERT_EQ(m.report.component_change.size(), 5u);
+  ASSERT_EQ(m.report.component_iterations.size(), 5u);
+  EXPECT_FALSE(m.report.converged);
+  EXPECT_FALSE(m.report.unconverged_components.empty());
+  for (int i = 0; i < 5; ++i) {
+    const bool listed = std::count(m.report.unconverged_components.begin(),
+                                   m.report.unconverged_components.end(), i) == 1;
+    EXPECT_EQ(listed, !(m.report.component_change[std::size_t(i)] < o.tol)) << i;
+  }
+  EXPECT_DOUBLE_EQ(
+      *std::max_element(m.report.component_change.begin(), m.report.component_change.end()),
+      m.report.final_change);
+  EXPECT_TRUE(m.report.component_agreement.empty());  // one run: nothing to compare
+  const std::vector<std::string> w = trust_warnings(m.report);
+  ASSERT_FALSE(w.empty());
+  EXPECT_NE(w[0].find("did not converge"), std::string::npos) << w[0];
+}
+
+TEST(Trust, DeflationReportsIterationsPerComponent) {
+  const Problem p = mixture();
+  IcaOptions o;
+  o.components = 5;
+  o.algorithm = Algorithm::Deflation;
+  o.restarts = 1;
+  const IcaModel ok = decompose(p.x, o);
+  EXPECT_TRUE(ok.report.converged);
+  EXPECT_TRUE(ok.report.unconverged_components.empty());
+  EXPECT_EQ(*std::max_element(ok.report.component_iterations.begin(),
+                              ok.report.component_iterations.end()),
+            ok.report.iterations);
+  for (int its : ok.report.component_iterations) EXPECT_GE(its, 1);
+  EXPECT_TRUE(trust_warnings(ok.report).empty());
+  o.max_iter = 2;
+  const IcaModel cut = decompose(p.x, o);
+  EXPECT_FALSE(cut.report.converged);
+  EXPECT_FALSE(cut.report.unconverged_components.empty());
+  for (int i : cut.report.unconverged_components)
+    EXPECT_EQ(cut.report.component_iterations[std::size_t(i)], 2);
+}
+
+TEST(Trust, UnreproducedComponentsTriggerExtraRunsAndAreNamed) {
+  const Problem p = mixture();
+  IcaOptions o;
+  o.components = 5;
+  o.restarts = 2;
+  o.max_restarts = 5;
+  o.max_iter = 1;  // every run stays near its own random start
+  const IcaModel m = decompose(p.x, o);
+  EXPECT_EQ(m.report.restarts, 5);
+  EXPECT_EQ(m.report.runs.size(), 5u);
+  EXPECT_TRUE(m.report.restarts_disagree);
+  ASSERT_EQ(m.report.component_agreement.size(), 5u);
+  EXPECT_FALSE(m.report.unstable_components.empty());
+  for (int i : m.report.unstable_components)
+    EXPECT_LT(m.report.component_agreement[std::size_t(i)], 1.0 - o.restart_tolerance);
+  bool named = false;
+  for (const std::string& w : trust_warnings(m.report))
+    named = named || w.find("restarts disagree") != std::string::npos;
+  EXPECT_TRUE(named);
+}
+
+TEST(Trust, WellPosedProblemNeedsNoExtraRunsAndAllComponentsAgree) {
+  const Problem p = mixture();
+  IcaOptions o;  // library defaults: 3 restarts
+  o.components = 5;
+  const IcaModel m = decompose(p.x, o);
+  EXPECT_EQ(m.report.restarts, 3);
+  EXPECT_TRUE(m.report.converged);
+  EXPECT_TRUE(m.report.unstable_components.empty());
+  for (double c : m.report.component_agreement) EXPECT_GT(c, 0.999);
+  for (const IcaRun& r : m.report.runs) EXPECT_EQ(r.reproduced, 5);
+  EXPECT_TRUE(trust_warnings(m.report).empty());
+}
+
+// Two exactly Gaussian sources among five: their plane has no preferred rotation, so the pair
+// must be flagged (not converged, or not reproduced by the restarts) and nothing else.
+TEST(Trust, GaussianPairIsFlaggedNotHidden) {
+  const Index n = 3000;
+  Eigen::MatrixXd s = five_sources(n, 21).topRows(3);
+  s.conservativeResize(5, n);
+  s.bottomRows(2) = gaussian(2, n, 1.0, 22);
+  const Eigen::MatrixXd a_true = random_mixing(20, 5, 23);
+  const Eigen::MatrixXd x = a_true * s;
+  IcaOptions o;
+  o.components = 5;
+  const IcaModel m = decompose(x, o);
+  std::vector<int> flagged = m.report.unconverged_components;
+  flagged.insert(flagged.end(), m.report.unstable_components.begin(),
+                 m.report.unstable_components.end());
+  flagged.insert(flagged.end(), m.report.gaussian_components.begin(),
+                 m.report.gaussian_components.end());
+  std::sort(flagged.begin(), flagged.end());
+  flagged.erase(std::unique(flagged.begin(), flagged.end()), flagged.end());
+  std::string neg;
+  for (double v : m.report.jarque_bera) neg += std::to_string(v) + " ";
+  ASSERT_FALSE(flagged.empty()) << neg;
+  EXPECT_EQ(flagged.size(), 2u) << neg;
+  EXPECT_FALSE(trust_warnings(m.report).empty());
+  // Each flagged component is mostly made of the Gaussian sources 3 and 4.
+  const Eigen::MatrixXd pm = m.unmixing * a_true;
+  for (int i : flagged) {
+    const Eigen::RowVectorXd row = pm.row(i).cwiseAbs2();
+    EXPECT_GT(row.tail(2).sum() / row.sum(), 0.9) << i;
+  }
 }
 
 TEST(Decompose, ReportsProgressAndCancels) {

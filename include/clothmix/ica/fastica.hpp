@@ -35,11 +35,23 @@ struct IcaOptions {
   double tol = 1e-4;           ///< convergence: max |1 − |diag(W_new W_oldᵀ)||
   int max_iter = 200;
   std::uint64_t seed = 1;
-  int restarts = 1;  ///< runs from different seeded starts; the best total negentropy wins
+  /// Runs from different seeded starts; the best total negentropy wins (docs/ica.md, "Restarts
+  /// and trust"). With ≥ 2 runs every kept component is checked against the other runs.
+  int restarts = 3;
+  /// When some kept component is reproduced by no other run, further runs are added (one at a
+  /// time, seeds continuing) until every kept component is reproduced or this many runs were
+  /// made in total. ≤ restarts (the default 0, or restarts == 1) disables the extra runs.
+  int max_restarts = 0;
   InitMode init = InitMode::Random;  ///< start of the first run; later restarts are random
   Eigen::MatrixXd w_init;            ///< a × a start when init == Given
-  /// Amari index between the kept rotation and another restart above which restarts "disagree".
-  double restart_tolerance = 0.05;
+  /// A kept component counts as reproduced by another run when some row of that run's rotation
+  /// has |cosine| ≥ 1 − restart_tolerance with it (0.02: within ≈ 11°).
+  double restart_tolerance = 0.02;
+  /// A component counts as near-Gaussian when its Jarque–Bera statistic N/6 (S² + K²/4)
+  /// (S skewness, K excess kurtosis over the N samples; χ²₂ for Gaussian data) is below this.
+  /// Two or more such components are flagged: their mutual rotation is not identifiable even
+  /// when FastICA "converges". 0 disables.
+  double gaussian_threshold = 20.0;
   WhitenRoute route = WhitenRoute::Auto;  ///< PCA route (whiten.hpp)
   int oversampling = 10;                  ///< randomized route: extra basis vectors
   int power_iterations = 1;               ///< randomized route: subspace (power) iterations, ≥ 1
@@ -54,6 +66,7 @@ struct IcaRun {
   bool converged = false;
   double total_negentropy = 0;
   double amari_to_kept = 0;  ///< Amari index of W_kept · W_thisᵀ (whitened space); 0 = same
+  int reproduced = 0;        ///< kept components this run reproduces (|cos| ≥ 1 − tolerance)
 };
 
 struct IcaReport {
@@ -64,13 +77,32 @@ struct IcaReport {
   double final_change = 0;
   bool converged = false;
   std::vector<double> negentropy;  ///< per component (output order), (E G(s_i) − E G(ν))²
-  int restarts = 1;
+  /// Per component (output order), the kept run's last change |1 − |⟨w_i^new, w_i^old⟩||; a
+  /// component whose change stays ≥ tol keeps rotating (typically a near-Gaussian pair).
+  std::vector<double> component_change;
+  /// Per component (output order), the iterations spent on it (deflation: its own loop;
+  /// parallel: the run's iterations).
+  std::vector<int> component_iterations;
+  /// Output indices of the components whose last change is ≥ tol (empty when converged).
+  std::vector<int> unconverged_components;
+  int restarts = 1;      ///< runs made (restarts plus the extra runs, see max_restarts)
   int kept_restart = 0;  ///< index of the kept run in `runs`
   std::vector<IcaRun> runs;
-  bool restarts_disagree = false;  ///< some other run differs from the kept one beyond tolerance
-  double restart_max_amari = 0;    ///< largest Amari index between the kept and the others
-  std::string whitening_route;     ///< "gram", "randomized" or "dense"
-  int rank = 0;                    ///< numerical rank found (≥ components)
+  /// Per component (output order), the best |cosine| between it and a row of any other run's
+  /// rotation (1 = reproduced exactly). Empty with a single run.
+  std::vector<double> component_agreement;
+  /// Output indices of the kept components reproduced by no other run (agreement below
+  /// 1 − restart_tolerance): their separation depends on the start and is not trustworthy.
+  std::vector<int> unstable_components;
+  bool restarts_disagree = false;  ///< unstable_components is not empty
+  /// Per component (output order), the Jarque–Bera statistic N/6 (S² + K²/4) of its source.
+  std::vector<double> jarque_bera;
+  /// Output indices of the components with jarque_bera below gaussian_threshold, when there
+  /// are at least two (one alone is still determined as the complement of the others).
+  std::vector<int> gaussian_components;
+  double restart_max_amari = 0;  ///< largest Amari index between the kept and the others
+  std::string whitening_route;   ///< "gram", "randomized" or "dense"
+  int rank = 0;                  ///< numerical rank found (≥ components)
   double seconds_whiten = 0, seconds_fastica = 0;
 };
 
@@ -88,6 +120,12 @@ IcaModel decompose(const Eigen::Ref<const Eigen::MatrixXd>& x, const IcaOptions&
 
 /// The same with float32 storage (half the memory); all sums are accumulated in double.
 IcaModel decompose(const Eigen::Ref<const Eigen::MatrixXf>& x, const IcaOptions& options = {});
+
+/// Human-readable warnings about a report that should not be trusted blindly: no convergence
+/// (naming the components that keep rotating, with their negentropy), components that no
+/// other restart reproduced, and two or more near-Gaussian components. Empty when the run converged
+/// and every component was reproduced.
+std::vector<std::string> trust_warnings(const IcaReport& report);
 
 /// FastICA on already whitened data z (a × N, z zᵀ / N ≈ I): returns the orthogonal rotation
 /// W_r (a × a, s = W_r z) of the kept run and fills the run fields of `report`.
