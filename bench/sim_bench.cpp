@@ -1,11 +1,15 @@
 // Prints per-frame cost of the cloth simulator on the shipped scenes at several resolutions:
 //   clothmix_sim_bench [--frames F] [--res 16,32,64] [--scenes flag,drop,drape] [--csv]
+//                      [--pre jacobi|ichol|cholesky|multigrid] [--refactor N] [--refactor-its N]
+//                      [--tol X]
+//                      [--sweeps N]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
 // retries, p99 and max edge strain over the run, min collider distance.
 #include <fmt/format.h>
 
 #include <chrono>
 #include <cstdlib>
+#include <ctime>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -34,6 +38,11 @@ int main(int argc, char** argv) {
   std::vector<std::string> scenes = {"flag", "drop", "drape"};
   std::string material;
   bool csv = false;
+  std::string pre;        // preconditioner override: jacobi, ichol, cholesky, multigrid
+  int refactor = -1;      // solver.refactor_interval override
+  int refactor_its = -1;  // solver.refactor_iterations override
+  double tol = 0;         // solver.cg_tolerance override
+  int sweeps = -1;        // solver.strain_limit_sweeps override
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -46,29 +55,50 @@ int main(int argc, char** argv) {
       material = argv[++i];
     else if (a == "--csv")
       csv = true;
+    else if (a == "--pre" && i + 1 < argc)
+      pre = argv[++i];
+    else if (a == "--refactor" && i + 1 < argc)
+      refactor = std::atoi(argv[++i]);
+    else if (a == "--refactor-its" && i + 1 < argc)
+      refactor_its = std::atoi(argv[++i]);
+    else if (a == "--tol" && i + 1 < argc)
+      tol = std::atof(argv[++i]);
+    else if (a == "--sweeps" && i + 1 < argc)
+      sweeps = std::atoi(argv[++i]);
     else {
       fmt::print(stderr,
                  "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
-                 "[--material M] [--csv]\n");
+                 "[--material M] [--csv] [--pre jacobi|ichol|cholesky|multigrid] [--refactor N] "
+                 "[--refactor-its N] [--tol X] [--sweeps N]\n");
       return 2;
     }
   }
   if (csv)
     fmt::print(
         "scene,resolution,vertices,ms_per_frame,steps_per_frame,cg_per_frame,retries,"
-        "strain_p99,strain_max,min_distance\n");
+        "strain_p99,strain_max,min_distance,cpu_ms_per_frame\n");
   else
-    fmt::print("{:<6} {:>4} {:>6} {:>10} {:>7} {:>8} {:>7} {:>8} {:>8} {:>9}\n", "scene", "res",
-               "verts", "ms/frame", "steps", "CG/frame", "retries", "p99 %", "max %", "min dist");
+    fmt::print("{:<6} {:>4} {:>6} {:>10} {:>7} {:>8} {:>7} {:>8} {:>8} {:>9} {:>9}\n", "scene",
+               "res", "verts", "ms/frame", "steps", "CG/frame", "retries", "p99 %", "max %",
+               "min dist", "cpu ms");
   for (const auto& name : scenes) {
     for (const auto& r : res) {
       sim::SceneOverrides o;
       o.frames = frames;
       o.resolution = std::atoi(r.c_str());
       if (!material.empty()) o.material = material;
-      const auto scene =
+      auto scene =
           sim::load_scene(std::string(CLOTHMIX_SOURCE_DIR) + "/scenes/" + name + ".toml", o);
+      if (pre == "jacobi") scene.solver.preconditioner = sim::PreconditionerType::BlockJacobi;
+      if (pre == "ichol") scene.solver.preconditioner = sim::PreconditionerType::IncompleteCholesky;
+      if (pre == "cholesky") scene.solver.preconditioner = sim::PreconditionerType::Cholesky;
+      if (pre == "multigrid") scene.solver.preconditioner = sim::PreconditionerType::Multigrid;
+      if (refactor >= 0) scene.solver.refactor_interval = refactor;
+      if (refactor_its >= 0) scene.solver.refactor_iterations = refactor_its;
+      if (tol > 0) scene.solver.cg_tolerance = tol;
+      if (sweeps >= 0) scene.solver.strain_limit_sweeps = sweeps;
       sim::SimResult result;
+      const std::clock_t cpu0 = std::clock();
       try {
         result = sim::simulate(scene);
       } catch (const std::exception& e) {
@@ -89,15 +119,18 @@ int main(int argc, char** argv) {
         l0(e) = (scene.mesh.uv.col(topo.edges(0, e)) - scene.mesh.uv.col(topo.edges(1, e))).norm();
       const auto st = mesh::animation_strain(result.motion.X, topo.edges, l0);
       const double ms = 1000 * result.seconds / nf;
+      // Process CPU time (set-up included): the fair figure when the machine is shared.
+      const double cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC / nf;
       if (csv)
-        fmt::print("{},{},{},{:.3f},{:.2f},{:.1f},{},{:.4f},{:.4f},{:.4f}\n", name, r,
+        fmt::print("{},{},{},{:.3f},{:.2f},{:.1f},{},{:.4f},{:.4f},{:.4f},{:.3f}\n", name, r,
                    scene.mesh.vertex_count(), ms, steps / nf, cg / nf, retries, 100 * st.p99,
-                   100 * st.max, mind);
+                   100 * st.max, mind, cpu_ms);
       else
         fmt::print(
-            "{:<6} {:>4} {:>6} {:>10.2f} {:>7.2f} {:>8.1f} {:>7} {:>8.3f} {:>8.3f} {:>9.4f}\n",
+            "{:<6} {:>4} {:>6} {:>10.2f} {:>7.2f} {:>8.1f} {:>7} {:>8.3f} {:>8.3f} {:>9.4f} "
+            "{:>9.2f}\n",
             name, r, scene.mesh.vertex_count(), ms, steps / nf, cg / nf, retries, 100 * st.p99,
-            100 * st.max, mind);
+            100 * st.max, mind, cpu_ms);
       std::fflush(stdout);
     }
   }

@@ -90,6 +90,7 @@ rest_len = [(rest[a] - rest[b]).length for a, b in edges]
 
 strains = []
 start = time.perf_counter()
+cpu_start = time.process_time()
 for f in range(1, frames + 1):
     sc.frame_set(f)
     if f % 4 == 0 or f == frames:
@@ -100,8 +101,13 @@ for f in range(1, frames + 1):
         strains.extend(abs((co[a] - co[b]).length - l0) / l0 for (a, b), l0 in zip(edges, rest_len))
         ev.to_mesh_clear()
 elapsed = time.perf_counter() - start
+cpu = time.process_time() - cpu_start
 strains.sort()
 p99 = strains[int(0.99 * (len(strains) - 1))] if strains else 0.0
-print("blender {} {} {} {:.2f} {:.3f} {:.3f}".format(scene_name, res, res * res,
-                                                   1000.0 * elapsed / (frames - 1), 100 * p99,
-                                                   100 * (strains[-1] if strains else 0.0)))
+# Fields: scene, res, vertices, wall ms/frame, p99 strain %, max strain %, CPU ms/frame (the
+# fair figure on a shared machine; includes the strain sampling above).
+print("blender {} {} {} {:.2f} {:.3f} {:.3f} {:.2f}".format(scene_name, res, res * res,
+                                                          1000.0 * elapsed / (frames - 1),
+                                                          100 * p99,
+                                                          100 * (strains[-1] if strains else 0.0),
+                                                          1000.0 * cpu / (frames - 1)))

@@ -1,8 +1,10 @@
 // clothmix simulate: simulate a cloth scene (TOML) and write its cache, the topology OBJ and a
 // JSON sidecar (parameters, per-frame statistics, timings).
 #include <fmt/format.h>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <optional>
 
 #include "cli_support.hpp"
@@ -80,6 +82,19 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
         "simulate: wrote {} ({} frames, {:.1f} ms/frame, {} steps, {} CG its, max strain "
         "{:.2f}%)\n",
         target, result.motion.X.cols(), 1000 * per_frame, steps, cg, 100 * max_strain);
+    if (scene.solver.self_collision) {
+      long pairs = 0;
+      double min_self = std::numeric_limits<double>::infinity();
+      for (const auto& f : result.frames) {
+        pairs += f.self_collision_pairs;
+        min_self = std::min(min_self, f.min_self_distance);
+      }
+      std::cerr << fmt::format(
+          "simulate: self-collision corrected {} vertex-triangle pairs; closest approach {}\n",
+          pairs,
+          std::isfinite(min_self) ? fmt::format("{:.1f} mm", 1000 * min_self)
+                                  : std::string("beyond 4 x self_thickness"));
+    }
   }
 }
 

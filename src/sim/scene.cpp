@@ -160,6 +160,10 @@ void validate(const Scene& s) {
   if (!(s.solver.cg_tolerance > 0) || s.solver.cg_max_iterations < 1 || s.solver.max_halvings < 0 ||
       !(s.solver.thickness >= 0) || !(s.solver.max_speed > 0))
     fail("solver", "invalid solver settings", "positive tolerance, iterations, speed");
+  if (s.solver.self_collision && (!(s.solver.self_thickness > 0) ||
+                                  !(s.solver.self_friction >= 0) || s.solver.self_sweeps < 1))
+    fail("solver.self_thickness", "invalid self-collision settings",
+         "self_thickness > 0, self_friction ≥ 0, self_sweeps ≥ 1");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -578,26 +582,39 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     so.max_halvings = static_cast<int>(sr.integer("max_halvings", so.max_halvings, 0, 20));
     so.thickness = sr.number("thickness", so.thickness, 0, 1);
     so.max_speed = sr.number("max_speed", so.max_speed, 1e-6, 1e6);
-    const std::string pc = sr.string("preconditioner", "jacobi");
-    if (pc == "ichol") {
+    const char* pc_default = so.preconditioner == PreconditionerType::Multigrid  ? "multigrid"
+                             : so.preconditioner == PreconditionerType::Cholesky ? "cholesky"
+                             : so.preconditioner == PreconditionerType::IncompleteCholesky
+                                 ? "ichol"
+                                 : "jacobi";
+    const std::string pc = sr.string("preconditioner", pc_default);
+    if (pc == "multigrid") {
+      so.preconditioner = PreconditionerType::Multigrid;
+    } else if (pc == "cholesky") {
+      so.preconditioner = PreconditionerType::Cholesky;
+    } else if (pc == "ichol") {
       so.preconditioner = PreconditionerType::IncompleteCholesky;
     } else if (pc == "jacobi") {
       so.preconditioner = PreconditionerType::BlockJacobi;
     } else {
       sr.fail("preconditioner", sr.find("preconditioner"),
-              fmt::format("unknown preconditioner '{}'", pc), "\"jacobi\" or \"ichol\"");
+              fmt::format("unknown preconditioner '{}'", pc),
+              "\"multigrid\", \"cholesky\", \"jacobi\" or \"ichol\"");
     }
     so.refactor_interval =
         static_cast<int>(sr.integer("refactor_interval", so.refactor_interval, 0, 100000));
+    so.refactor_iterations =
+        static_cast<int>(sr.integer("refactor_iterations", so.refactor_iterations, 0, 100000));
     so.strain_limit_sweeps =
         static_cast<int>(sr.integer("strain_limit_sweeps", so.strain_limit_sweeps, 0, 1000));
     so.self_collision = sr.boolean("self_collision", so.self_collision);
-    if (so.self_collision)
-      sr.fail("self_collision", sr.find("self_collision"), "self-collision is not implemented yet",
-              "self_collision = false");
+    so.self_thickness = sr.number("self_thickness", so.self_thickness, 1e-5, 1);
+    so.self_friction = sr.number("self_friction", so.self_friction, 0, 10);
+    so.self_sweeps = static_cast<int>(sr.integer("self_sweeps", so.self_sweeps, 1, 1000));
     sr.finish(
         "cg_tolerance, cg_max_iterations, max_halvings, thickness, max_speed, "
-        "preconditioner, refactor_interval, strain_limit_sweeps, self_collision");
+        "preconditioner, refactor_interval, refactor_iterations, strain_limit_sweeps, "
+        "self_collision, self_thickness, self_friction, self_sweeps");
   }
 
   top.finish(

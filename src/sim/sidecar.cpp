@@ -1,6 +1,8 @@
 // The JSON sidecar of a simulation run: parameters, per-frame statistics and timings.
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "clothmix/io/atomic_write.hpp"
 #include "clothmix/sim/simulator.hpp"
@@ -69,7 +71,11 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                {"turbulence", w.turbulence},         {"seed", w.seed}};
   const auto& s = scene.solver;
   j["solver"] = {{"integrator", "linearised backward Euler (Baraff-Witkin 1998)"},
-                 {"linear_solver", s.preconditioner == PreconditionerType::IncompleteCholesky
+                 {"linear_solver", s.preconditioner == PreconditionerType::Multigrid
+                                       ? "filtered PCG, smoothed-aggregation multigrid"
+                                   : s.preconditioner == PreconditionerType::Cholesky
+                                       ? "filtered PCG, sparse-Cholesky preconditioner"
+                                   : s.preconditioner == PreconditionerType::IncompleteCholesky
                                        ? "filtered PCG, incomplete-Cholesky preconditioner"
                                        : "filtered PCG, 3x3 block-Jacobi"},
                  {"refactor_interval", s.refactor_interval},
@@ -80,17 +86,30 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                  {"max_speed", s.max_speed},
                  {"strain_limit_sweeps", s.strain_limit_sweeps},
                  {"self_collision", s.self_collision}};
+  if (s.self_collision) {
+    j["solver"]["self_thickness"] = s.self_thickness;
+    j["solver"]["self_friction"] = s.self_friction;
+    j["solver"]["self_sweeps"] = s.self_sweeps;
+  }
   json frames = json::array();
   long total_steps = 0, total_cg = 0;
-  double max_strain = 0, min_dist = HUGE_VAL;
+  long total_self_pairs = 0;
+  double max_strain = 0, min_dist = HUGE_VAL, min_self = HUGE_VAL;
   for (const auto& f : result.frames) {
-    frames.push_back({{"steps", f.steps},
-                      {"retries", f.retries},
-                      {"cg_iterations", f.cg_iterations},
-                      {"max_strain", f.max_strain},
-                      {"min_collider_distance", finite_or_null(f.min_collider_distance)},
-                      {"kinetic_energy", f.kinetic_energy},
-                      {"seconds", f.seconds}});
+    json fj = {{"steps", f.steps},
+               {"retries", f.retries},
+               {"cg_iterations", f.cg_iterations},
+               {"max_strain", f.max_strain},
+               {"min_collider_distance", finite_or_null(f.min_collider_distance)},
+               {"kinetic_energy", f.kinetic_energy},
+               {"seconds", f.seconds}};
+    if (s.self_collision) {
+      fj["self_collision_pairs"] = f.self_collision_pairs;
+      fj["min_self_distance"] = finite_or_null(f.min_self_distance);
+    }
+    frames.push_back(std::move(fj));
+    total_self_pairs += f.self_collision_pairs;
+    min_self = std::min(min_self, f.min_self_distance);
     total_steps += f.steps;
     total_cg += f.cg_iterations;
     max_strain = std::max(max_strain, f.max_strain);
@@ -105,6 +124,10 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                   {"max_strain", max_strain},
                   {"min_collider_distance", finite_or_null(min_dist)},
                   {"diverged", result.diverged}};
+  if (s.self_collision) {
+    j["summary"]["self_collision_pairs"] = total_self_pairs;
+    j["summary"]["min_self_distance"] = finite_or_null(min_self);
+  }
   if (result.diverged)
     j["summary"]["divergence"] = {{"frame", result.diverged_frame},
                                   {"cause", result.divergence_cause}};

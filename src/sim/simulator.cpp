@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 
 #include "clothmix/core/assert.hpp"
 #include "clothmix/core/error.hpp"
@@ -16,6 +17,7 @@
 #include "clothmix/mesh/topology.hpp"
 #include "clothmix/sim/energies.hpp"
 #include "clothmix/sim/mpcg.hpp"
+#include "clothmix/sim/self_collision.hpp"
 #include "sim/detail/system.hpp"
 
 namespace clothmix::sim {
@@ -26,8 +28,9 @@ struct ClothSimulator::Impl {
   Points x, v;
   double t = 0;
   int frame = 0;
-  std::vector<char> released;  // contact released after pulling (per vertex)
-  Eigen::VectorXd accel;       // last Δv / h, warm start of the next CG
+  std::vector<char> released;        // contact released after pulling (per vertex)
+  Eigen::VectorXd accel;             // last Δv / h, warm start of the next CG
+  std::optional<SelfCollider> self;  // with solver.self_collision
 
   explicit Impl(const Scene& s) : scene(s), system(s) {
     x = system.pinned_start_positions();
@@ -38,6 +41,34 @@ struct ClothSimulator::Impl {
       v = Points::Zero(3, n);
     }
     released.assign(static_cast<std::size_t>(n), 0);
+    if (s.solver.self_collision) {
+      Eigen::VectorXd inv = system.mass().cwiseInverse();
+      for (const auto& p : s.pins)
+        for (int vi : p.vertices) inv(vi) = 0;
+      self.emplace(s.mesh.F, std::move(inv), s.solver.self_thickness, s.solver.self_friction,
+                   s.solver.self_sweeps);
+    }
+  }
+
+  // The self-collision pass on a step from x_prev (start of the step); marks the step not
+  // acceptable when a vertex had to be moved back further than max(2 · self_thickness, 1 cm) (it
+  // went that far into or through the cloth: a smaller step is needed, as for colliders).
+  SelfCollisionStats resolve_self(const Points& x_prev, detail::StepOutcome& r, double h) const {
+    SelfCollisionStats sc;
+    if (!self || !r.finite) return sc;
+    sc = self->resolve(x_prev, r.x, r.v, h, scene.colliders);
+    const double limit = std::max(2 * scene.solver.self_thickness, 0.01);
+    if (sc.max_correction > limit && r.problem.empty()) {
+      r.acceptable = false;
+      r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
+    }
+    return sc;
+  }
+  // Takes the state of a step.
+  void take(detail::StepOutcome& r) {
+    x = std::move(r.x);
+    v = std::move(r.v);
+    released = std::move(r.released);
   }
 };
 
@@ -60,20 +91,25 @@ FrameStats ClothSimulator::current_stats() const {
   st.max_strain = impl_->system.max_strain(impl_->x);
   st.min_collider_distance = impl_->system.min_collider_distance(impl_->x);
   st.kinetic_energy = impl_->system.kinetic_energy(impl_->v);
+  if (impl_->self) {
+    const double r = 4 * impl_->self->thickness();
+    st.min_self_distance = min_self_distance(impl_->x, impl_->scene.mesh.F, r);
+  }
   return st;
 }
 
 ClothSimulator::StepReport ClothSimulator::step_once(double h) {
   Impl& s = *impl_;
-  const auto r = s.system.step(s.x, s.v, s.t, h, s.released);
+  auto r = s.system.step(s.x, s.v, s.t, h, s.released);
   StepReport out;
   out.cg_iterations = r.cg_iterations;
   out.cg_converged = r.cg_converged;
   out.acceptable = r.acceptable;
   out.problem = r.problem;
-  s.x = r.x;
-  s.v = r.v;
-  s.released = r.released;
+  s.resolve_self(s.x, r, h);
+  out.acceptable = r.acceptable;
+  out.problem = r.problem;
+  s.take(r);
   s.t += h;
   return out;
 }
@@ -92,14 +128,14 @@ FrameStats ClothSimulator::step() {
     const double t0 = s.t;
     const auto released0 = s.released;
     const Eigen::VectorXd guess = s.accel.size() ? Eigen::VectorXd(s.accel * h) : Eigen::VectorXd();
-    const auto r = s.system.step(s.x, s.v, s.t, h, s.released, s.accel.size() ? &guess : nullptr);
+    auto r = s.system.step(s.x, s.v, s.t, h, s.released, s.accel.size() ? &guess : nullptr);
     st.cg_iterations += r.cg_iterations;
     const bool fatal = !r.finite || r.too_fast;
+    const int self_pairs = s.resolve_self(x0, r, h).pairs;
     if (r.acceptable) {
-      s.x = r.x;
-      s.v = r.v;
-      s.released = r.released;
       s.accel = r.dv / h;
+      st.self_collision_pairs += self_pairs;
+      s.take(r);
       s.t = t0 + h;
       ++st.steps;
       return;
@@ -108,9 +144,8 @@ FrameStats ClothSimulator::step() {
       if (!fatal && r.cg_converged) {
         // Strain or contact slightly over the limit at the smallest step: accept (the check is a
         // step-size criterion, not a failure).
-        s.x = r.x;
-        s.v = r.v;
-        s.released = r.released;
+        st.self_collision_pairs += self_pairs;
+        s.take(r);
         s.t = t0 + h;
         ++st.steps;
         return;
@@ -137,6 +172,7 @@ FrameStats ClothSimulator::step() {
   st.max_strain = cur.max_strain;
   st.min_collider_distance = cur.min_collider_distance;
   st.kinetic_energy = cur.kinetic_energy;
+  st.min_self_distance = cur.min_self_distance;
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return st;
 }

@@ -354,7 +354,10 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
       Vec3 nrm;
       const double d = scene_.colliders[c].distance(x.col(i), &nrm);
       const double vn = v.col(i).dot(nrm);
-      const bool near = d < thick || d + h * vn < thick;
+      // Contact when the vertex is inside the thickness (with a 1 % band, so that a vertex a
+      // contact step left exactly at the thickness stays in contact instead of falling free for
+      // a step and being pushed back: rest jitter) or would cross it during the step.
+      const bool near = d < 1.01 * thick || d + h * vn < thick;
       if (!near) continue;
       if (released[static_cast<std::size_t>(i)] && d >= 0) continue;
       if (d < best_d) {
@@ -403,14 +406,21 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   po.tolerance = scene_.solver.cg_tolerance;
   po.max_iterations = scene_.solver.cg_max_iterations;
   Preconditioner pre;
-  if (scene_.solver.preconditioner == PreconditionerType::IncompleteCholesky) {
-    refresh_preconditioner(A, flt, h);
-    if (chol_valid_) {
+  const auto kind = scene_.solver.preconditioner;
+  bool rebuilt = false;
+  if (kind != PreconditionerType::BlockJacobi) {
+    rebuilt = refresh_preconditioner(A, flt, h);
+    if (chol_valid_ && kind == PreconditionerType::Multigrid) {
+      pre = [this](const Eigen::VectorXd& r, Eigen::VectorXd& z) { multigrid_.apply(r, z); };
+    } else if (chol_valid_ && kind == PreconditionerType::Cholesky) {
+      pre = [this](const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = llt_.solve(r); };
+    } else if (chol_valid_) {
       pre = [this](const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = chol_.solve(r); };
     }
   }
   auto sol = filtered_pcg(A, b, flt, po, guess, pre);
   last_iterations_ = sol.report.iterations;
+  if (rebuilt) fresh_iterations_ = sol.report.iterations;
   out.cg_iterations = sol.report.iterations;
   out.cg_converged = sol.report.converged;
   const Eigen::VectorXd& dv = sol.x;
@@ -493,12 +503,16 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   return out;
 }
 
-void ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, const Filter& flt,
+bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, const Filter& flt,
                                          double h) const {
   ++chol_age_;
+  const auto kind = scene_.solver.preconditioner;
+  const bool complete = kind == PreconditionerType::Cholesky;
+  const int slow = scene_.solver.refactor_iterations > 0 ? scene_.solver.refactor_iterations
+                                                         : (3 * fresh_iterations_) / 2 + 2;
   const bool stale = !chol_valid_ || h != chol_h_ || chol_age_ > scene_.solver.refactor_interval ||
-                     last_iterations_ > 40;
-  if (!stale) return;
+                     last_iterations_ > slow;
+  if (!stale) return false;
   if (!chol_analyzed_) tilde_ = A;
   const int* outer = A.outerIndexPtr();
   const double* av = A.valuePtr();
@@ -517,14 +531,25 @@ void ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r) tv[outer[3 * bp.j + c] + bp.p + r] = blk(r, c);
   }
-  if (!chol_analyzed_) {
-    chol_.analyzePattern(tilde_);
+  if (kind == PreconditionerType::Multigrid) {
+    if (!chol_analyzed_) multigrid_.analyze(tilde_);
     chol_analyzed_ = true;
+    chol_valid_ = multigrid_.compute(tilde_);
+  } else if (complete) {
+    // The pattern is fixed: the ordering and the symbolic factor are computed once.
+    if (!chol_analyzed_) llt_.analyzePattern(tilde_);
+    chol_analyzed_ = true;
+    llt_.factorize(tilde_);
+    chol_valid_ = llt_.info() == Eigen::Success;
+  } else {
+    if (!chol_analyzed_) chol_.analyzePattern(tilde_);
+    chol_analyzed_ = true;
+    chol_.factorize(tilde_);
+    chol_valid_ = chol_.info() == Eigen::Success;
   }
-  chol_.factorize(tilde_);
-  chol_valid_ = chol_.info() == Eigen::Success;
   chol_h_ = h;
   chol_age_ = 0;
+  return true;
 }
 
 int ClothSystem::limit_strain(Points& x, double limit, int sweeps) const {

@@ -1,5 +1,6 @@
 clothmix_add_test(sim_tests
   SOURCES energies_test.cpp mpcg_test.cpp scene_test.cpp simulator_test.cpp
+    self_collision_test.cpp
   LIBS clothmix_sim)
 # The shipped scenes end to end: seconds in release, minutes under ASan, hence label `slow`.
 add_executable(sim_scene_tests scenes_test.cpp)

@@ -125,5 +125,105 @@ TEST(FilteredPcg, ReportsNonConvergenceWithinTheIterationCap) {
   EXPECT_EQ(r.report.iterations, 2);
 }
 
+// A stiff membrane-like grid: springs along rows, columns and diagonals of a g × g grid of vertices
+// plus a small mass term (3N × 3N, full 3×3 blocks), conditioned like a cloth system.
+Eigen::SparseMatrix<double> grid_system(int g, Rng& rng) {
+  std::vector<Eigen::Triplet<double>> trip;
+  const int n = g * g;
+  for (int i = 0; i < n; ++i)
+    for (int r = 0; r < 3; ++r) trip.emplace_back(3 * i + r, 3 * i + r, 1e-3 * (1 + rng.uniform()));
+  const auto spring = [&](int a, int b, const Vec3& d, double k) {
+    const Mat3 kb = k * (d * d.transpose() + 0.01 * Mat3::Identity());
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        trip.emplace_back(3 * a + r, 3 * a + c, kb(r, c));
+        trip.emplace_back(3 * b + r, 3 * b + c, kb(r, c));
+        trip.emplace_back(3 * a + r, 3 * b + c, -kb(r, c));
+        trip.emplace_back(3 * b + r, 3 * a + c, -kb(r, c));
+      }
+  };
+  for (int i = 0; i < g; ++i)
+    for (int j = 0; j < g; ++j) {
+      const int v = i * g + j;
+      if (j + 1 < g) spring(v, v + 1, Vec3(1, 0, 0), 10 * (1 + rng.uniform()));
+      if (i + 1 < g) spring(v, v + g, Vec3(0, 1, 0), 10 * (1 + rng.uniform()));
+      if (i + 1 < g && j + 1 < g) spring(v, v + g + 1, Vec3(1, 1, 0).normalized(), 5);
+    }
+  Eigen::SparseMatrix<double> A(3 * n, 3 * n);
+  A.setFromTriplets(trip.begin(), trip.end());
+  return A;
+}
+
+TEST(BlockMultigrid, CycleIsSymmetricPositiveDefiniteAndCutsIterations) {
+  Rng rng(31);
+  const auto A = grid_system(24, rng);
+  MultigridOptions mo;
+  mo.coarse_vertices = 40;  // force three or more levels at this small size
+  BlockMultigrid mg(mo);
+  mg.analyze(A);
+  ASSERT_TRUE(mg.compute(A));
+  EXPECT_GE(mg.levels(), 3);
+  const Eigen::VectorXd x = random_vector(A.rows(), rng), y = random_vector(A.rows(), rng);
+  Eigen::VectorXd mx, my;
+  mg.apply(x, mx);
+  mg.apply(y, my);
+  EXPECT_NEAR(y.dot(mx), x.dot(my), 1e-9 * (std::abs(y.dot(mx)) + 1));
+  EXPECT_GT(x.dot(mx), 0);
+  EXPECT_GT(y.dot(my), 0);
+
+  const Eigen::VectorXd b = random_vector(A.rows(), rng);
+  const PcgOptions po{1e-8, 5000};
+  const auto jac = filtered_pcg(A, b, Filter{}, po);
+  const Preconditioner pre = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { mg.apply(r, z); };
+  const auto mgr = filtered_pcg(A, b, Filter{}, po, nullptr, pre);
+  ASSERT_TRUE(jac.report.converged);
+  ASSERT_TRUE(mgr.report.converged);
+  EXPECT_LT(4 * mgr.report.iterations, jac.report.iterations);
+  EXPECT_LT((mgr.x - jac.x).norm() / jac.x.norm(), 1e-5);
+  EXPECT_LT((A * mgr.x - b).norm() / b.norm(), 1e-6);
+}
+
+TEST(BlockMultigrid, FilteredSolveKeepsConstraintsExact) {
+  Rng rng(32);
+  const int g = 16, n = g * g;
+  const auto A = grid_system(g, rng);
+  const Eigen::VectorXd b = random_vector(3 * n, rng);
+  Filter f;
+  f.s.assign(n, Mat3::Identity());
+  f.z = Eigen::VectorXd::Zero(3 * n);
+  for (int v = 0; v < g; ++v) {  // one edge pinned with a prescribed velocity change
+    f.s[v].setZero();
+    f.z.segment<3>(3 * v) = Vec3(0.5, -0.25, 0.125 * v);
+  }
+  f.s[100] = Mat3::Identity();
+  f.s[100](1, 1) = 0;
+  f.z(301) = 0.75;
+  // The preconditioner is built for the filtered matrix S A S + (I − S), as the simulator does.
+  Eigen::SparseMatrix<double> At = A;
+  for (Index col = 0; col < At.outerSize(); ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(At, col); it; ++it) {
+      const Index vi = it.row() / 3, vj = col / 3;
+      const Mat3& si = f.s[static_cast<std::size_t>(vi)];
+      const Mat3& sj = f.s[static_cast<std::size_t>(vj)];
+      const bool fixed_r = si(it.row() % 3, it.row() % 3) == 0;
+      const bool fixed_c = sj(col % 3, col % 3) == 0;
+      if (fixed_r || fixed_c) it.valueRef() = (it.row() == col) ? 1.0 : 0.0;
+    }
+  BlockMultigrid mg;
+  mg.analyze(At);
+  ASSERT_TRUE(mg.compute(At));
+  const Preconditioner pre = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { mg.apply(r, z); };
+  const auto r = filtered_pcg(A, b, f, PcgOptions{1e-10, 2000}, nullptr, pre);
+  const auto ref = filtered_pcg(A, b, f, PcgOptions{1e-10, 20000});
+  ASSERT_TRUE(r.report.converged);
+  for (int v = 0; v < g; ++v) {
+    EXPECT_EQ(r.x(3 * v), 0.5);
+    EXPECT_EQ(r.x(3 * v + 1), -0.25);
+    EXPECT_EQ(r.x(3 * v + 2), 0.125 * v);
+  }
+  EXPECT_EQ(r.x(301), 0.75);
+  EXPECT_LT((r.x - ref.x).norm() / ref.x.norm(), 1e-6);
+}
+
 }  // namespace
 }  // namespace clothmix::sim

@@ -31,7 +31,7 @@ InputError parse_error(const std::string& text) {
 }
 
 TEST(Scene, ShippedScenesLoadWithOverrides) {
-  for (const char* name : {"drop", "drape", "flag"}) {
+  for (const char* name : {"drop", "drape", "flag", "drape_self"}) {
     SceneOverrides o;
     o.frames = 5;
     o.resolution = 8;
@@ -129,6 +129,22 @@ TEST(Scene, PinsSelectGridSidesAndCorners) {
   EXPECT_FALSE(s.pins[1].path.is_static());
   EXPECT_NEAR(s.pins[1].path.offset(0.5).y(), 0.5, 1e-15);
   EXPECT_NEAR(s.pins[1].path.offset(2.0).y(), 1.0, 1e-15);
+}
+
+TEST(Scene, SelfCollisionKeys) {
+  const Scene s = parse_scene(std::string(kMinimal) +
+                                  "[solver]\nself_collision = true\nself_thickness = 0.004\n"
+                                  "self_friction = 0.2\nself_sweeps = 5\n",
+                              "self.toml");
+  EXPECT_TRUE(s.solver.self_collision);
+  EXPECT_EQ(s.solver.self_thickness, 0.004);
+  EXPECT_EQ(s.solver.self_friction, 0.2);
+  EXPECT_EQ(s.solver.self_sweeps, 5);
+  EXPECT_FALSE(parse_scene(kMinimal, "min.toml").solver.self_collision);
+  const InputError e =
+      parse_error(std::string(kMinimal) + "[solver]\nself_collision = true\nself_thickness = 0\n");
+  EXPECT_EQ(e.where().key, "solver.self_thickness");
+  EXPECT_TRUE(load_scene(kScenes + "drape_self.toml").solver.self_collision);
 }
 
 TEST(Scene, ColliderDistances) {

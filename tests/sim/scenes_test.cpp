@@ -24,7 +24,8 @@ mesh::StrainStats strain_of(const Scene& s, const SimResult& r) {
 TEST(Scenes, DropSettlesAboveTheGround) {
   const Scene s = load_scene(kScenes + "drop.toml", SceneOverrides{.frames = 96});
   const SimResult r = simulate(s);
-  EXPECT_LT(r.frames.back().kinetic_energy, 1e-3);
+  // Settled: lying in static-friction contact at the thickness (measured 0 J at frame 95).
+  EXPECT_LT(r.frames.back().kinetic_energy, 1e-6);
   for (const auto& f : r.frames) EXPECT_GE(f.min_collider_distance, -1e-9);
   const auto st = strain_of(s, r);
   EXPECT_LE(st.p99, 0.01);
@@ -62,8 +63,13 @@ TEST(Scenes, FlagKeepsFlutteringAtOneStepPerFrame) {
   }
 }
 
-// DISABLED: the settled drape's bounding box differs by about 10 cm between 16×16 and 32×32
-// (issue 3 asks for a few cm); the resolution scaling of bending is an open defect (issue 3 note).
+// DISABLED: the drape's bounding box differs by several cm between 16×16 and 32×32 (issue 3 asks
+// for a few cm). Measured at frame 120 (block-Jacobi): lower corners 0.7 cm apart, upper corners
+// 8.6 cm (x 6.3, z 5.8); with friction 0.8 on both colliders 6.1 cm / 4.0 cm. The drape has not
+// settled by then (0.8–1.4 mJ: the sheet balanced on the sphere keeps sliding), and the fold
+// pattern of the skirt (folds narrower than a 16×16 edge of 13 cm) breaks the symmetry
+// differently at each resolution. The bending energy is already per-length (3|e|²/(A0+A1)).
+// Open defect (docs/simulation.md, "Same look across resolutions").
 TEST(Scenes, DISABLED_DrapeLooksTheSameAt16And32) {
   std::pair<Vec3, Vec3> box[2];
   int k = 0;

@@ -92,8 +92,10 @@ TEST(ClothSimulator, ClothAtRestOnTheGroundStaysAbove) {
   for (Index f = 0; f < r.motion.X.cols(); ++f)
     for (Index i = 0; i < s.mesh.vertex_count(); ++i)
       EXPECT_GE(r.motion.X(3 * i + 1, f), 0.0) << "frame " << f << " vertex " << i;
-  // Settling is checked on the drop scene (scenes_test); this small sheet still carries about
-  // 2e-4 J after one second, an open defect noted on issue 3.
+  // And it stays at rest: a vertex left exactly at the contact thickness stays in contact (it used
+  // to fall free for a step and be pushed back, keeping about 2e-4 J after one second).
+  EXPECT_LT(r.frames.back().kinetic_energy, 1e-8);
+  EXPECT_NEAR(r.frames.back().min_collider_distance, s.solver.thickness, 1e-6);
 }
 
 TEST(ClothSimulator, SameSceneGivesTheSameBits) {
@@ -108,6 +110,24 @@ TEST(ClothSimulator, SameSceneGivesTheSameBits) {
   s.wind.seed = 2;
   const SimResult c = simulate(s);
   EXPECT_NE(a.motion.X, c.motion.X);
+}
+
+TEST(ClothSimulator, EveryPreconditionerGivesTheSameMotionAndRepeatableBits) {
+  Scene s = small_sheet(18, 1.0);  // 324 vertices: a two-level multigrid
+  s.wind.velocity = Vec3(4, 0, 1);
+  s.pins.push_back(PinSet{{0, 1, 2, 3, 4, 5, 6, 7}, {}});
+  s.frames = 4;
+  s.solver.cg_tolerance = 1e-9;
+  s.solver.cg_max_iterations = 5000;
+  s.solver.preconditioner = PreconditionerType::BlockJacobi;
+  const SimResult ref = simulate(s);
+  for (const auto kind : {PreconditionerType::Multigrid, PreconditionerType::Cholesky,
+                          PreconditionerType::IncompleteCholesky}) {
+    s.solver.preconditioner = kind;
+    const SimResult a = simulate(s), b = simulate(s);
+    EXPECT_EQ(a.motion.X, b.motion.X);
+    EXPECT_LT((a.motion.X - ref.motion.X).cwiseAbs().maxCoeff(), 1e-5);
+  }
 }
 
 TEST(ClothSimulator, DivergenceReportsTheFrameAndCanKeepPartialFrames) {
@@ -166,6 +186,12 @@ TEST(Sidecar, RecordsParametersAndPerFrameStatistics) {
                           "\"cg_iterations\"", "\"max_strain\"", "\"min_collider_distance\"",
                           "\"kinetic_energy\"", "\"seconds_per_frame\"", "\"out.pc2\""})
     EXPECT_NE(j.find(key), std::string::npos) << key;
+  EXPECT_EQ(j.find("\"min_self_distance\""), std::string::npos);
+  s.solver.self_collision = true;
+  const std::string js = sidecar_json(s, simulate(s));
+  for (const char* key :
+       {"\"self_collision_pairs\"", "\"min_self_distance\"", "\"self_thickness\""})
+    EXPECT_NE(js.find(key), std::string::npos) << key;
 }
 
 }  // namespace

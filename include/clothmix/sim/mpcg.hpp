@@ -4,8 +4,10 @@
 // along n) or 0 (pinned / prescribed). Constrained components of the result equal z exactly (up
 // to rounding in the filter for non-axis-aligned normals).
 #include <Eigen/Core>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "clothmix/core/types.hpp"
@@ -42,6 +44,43 @@ using Preconditioner = std::function<void(const Eigen::VectorXd& r, Eigen::Vecto
 
 /// The 3×3 block-Jacobi preconditioner of A (the inverses of its diagonal blocks).
 Preconditioner block_jacobi(const Eigen::SparseMatrix<double>& A);
+
+/// Settings of the aggregation multigrid preconditioner. Defaults suit the cloth systems.
+struct MultigridOptions {
+  int coarse_vertices = 300;  ///< coarsen until a level has at most this many 3×3 blocks, then
+                              ///< solve it by sparse Cholesky
+  int max_levels = 6;         ///< at most this many levels (the last one solved directly)
+  int smoothing_steps = 1;    ///< damped block-Jacobi sweeps before and after the coarse correction
+};
+
+/// A smoothed-aggregation algebraic multigrid V-cycle for 3N × 3N SPD matrices with 3×3 block
+/// structure (Vaněk, Mandel & Brezina 1996): greedy aggregation of the block graph, translations as
+/// the near-null space (one 3×3 identity block per aggregate), prolongator smoothed by one damped
+/// block-Jacobi step P = (I − ω D⁻¹A) P₀ with ω = 4 / (3 ρ(D⁻¹A)), Galerkin coarse matrices PᵀAP,
+/// symmetric damped block-Jacobi smoothing and a sparse Cholesky solve on the coarsest level. The
+/// cycle is a fixed symmetric positive-definite operator, so it preconditions CG. Cost per cycle
+/// and set-up are linear in N; the iteration count of the preconditioned CG stays nearly constant
+/// with resolution. Deterministic (no threads, fixed orders).
+class BlockMultigrid {
+ public:
+  explicit BlockMultigrid(const MultigridOptions& options = {});
+  ~BlockMultigrid();
+  BlockMultigrid(BlockMultigrid&&) noexcept;
+  BlockMultigrid& operator=(BlockMultigrid&&) noexcept;
+  /// Aggregates the block graph of `A` (3N × 3N, full symmetric storage); done once per pattern.
+  void analyze(const Eigen::SparseMatrix<double>& A);
+  /// Builds the levels for the values of `A` (same pattern as analyze()). Returns false when a
+  /// diagonal block or the coarsest matrix is not positive definite (the cycle is then unusable).
+  bool compute(const Eigen::SparseMatrix<double>& A);
+  /// One V-cycle: out ≈ A⁻¹ r (3N vectors).
+  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& out) const;
+  /// Number of levels, including the finest and the directly solved coarsest.
+  int levels() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Solves the filtered system, preconditioned by `precondition` (block-Jacobi of A when empty). `A`
 /// is 3N × 3N symmetric (full storage), positive definite on the free subspace. `guess` (3N,

@@ -81,9 +81,16 @@ struct Wind {
 };
 
 enum class PreconditionerType {
-  BlockJacobi,         ///< 3×3 block-Jacobi (Baraff–Witkin's diagonal, per vertex; default)
+  BlockJacobi,         ///< 3×3 block-Jacobi (Baraff–Witkin's diagonal, per vertex; default:
+                       ///< the fastest per frame up to 64×64 on the shipped scenes)
   IncompleteCholesky,  ///< incomplete Cholesky of the filtered system S A S + (I − S), refreshed
                        ///< every few steps (fewer iterations, costlier set-up)
+  /// Complete sparse Cholesky (AMD ordering, symbolic analysis once) of S A S + (I − S), rebuilt
+  /// like the incomplete one: few iterations, but the factorisation grows faster than linearly
+  /// (fine up to about 32×32).
+  Cholesky,
+  Multigrid,  ///< smoothed-aggregation multigrid V-cycle (BlockMultigrid) of S A S + (I − S),
+              ///< rebuilt like the Cholesky factor: iterations nearly constant with resolution
 };
 
 /// Numerical controls. Defaults are fine for the shipped scenes.
@@ -94,10 +101,19 @@ struct SolverSettings {
   double thickness = 0.005;     ///< collision distance kept from colliders, m
   double max_speed = 100;       ///< any vertex faster than this (m/s) counts as divergence
   PreconditionerType preconditioner = PreconditionerType::BlockJacobi;
-  int refactor_interval = 8;     ///< steps between incomplete-Cholesky refreshes (also on h
-                                 ///< change or slow CG)
-  int strain_limit_sweeps = 16;  ///< Gauss–Seidel sweeps of the strain limiter per step
-  bool self_collision = false;   ///< proximity repulsion between non-adjacent vertices
+  int refactor_interval = 8;      ///< steps between (incomplete-)Cholesky refreshes (also on h
+                                  ///< change or slow CG)
+  int refactor_iterations = 0;    ///< rebuild the (incomplete) Cholesky / multigrid preconditioner
+                                  ///< when a solve takes more iterations (0 = automatic: 1.5 × the
+                                  ///< first solve's after the last rebuild, plus 2)
+  int strain_limit_sweeps = 64;   ///< Gauss–Seidel sweeps of the strain limiter per step (it
+                                  ///< stops early once no edge is out of range)
+  bool self_collision = false;    ///< vertex–triangle proximity repulsion within the cloth
+                                  ///< (self_collision.hpp), after every accepted step
+  double self_thickness = 0.005;  ///< separation kept between a vertex and a non-incident
+                                  ///< triangle of the same cloth, m
+  double self_friction = 0.3;     ///< Coulomb coefficient between touching layers
+  int self_sweeps = 8;            ///< Gauss–Seidel sweeps of the self-collision pass per step
 };
 
 /// Everything a run needs. Built by load_scene() or by hand.

@@ -3,6 +3,7 @@
 // linearised backward Euler solved by a filtered preconditioned CG, pins and contacts as filter
 // constraints, adaptive step halving. Two forms: simulate() for one shot and ClothSimulator for
 // stepping by hand. Deterministic: the same scene gives the same bits (single thread).
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +29,12 @@ struct FrameStats {
                                      ///< (+inf without colliders)
   double kinetic_energy = 0;         ///< ½ Σ m v², J
   double seconds = 0;                ///< wall time of the frame
+  int self_collision_pairs = 0;      ///< vertex–triangle pairs the self-collision pass corrected,
+                                     ///< summed over the frame's steps (0 when it is off)
+  /// Smallest distance from a vertex to a non-incident triangle of the cloth at the frame's end,
+  /// among pairs closer than 4 · solver.self_thickness, m (+inf when none is, or when
+  /// self-collision is off).
+  double min_self_distance = std::numeric_limits<double>::infinity();
 };
 
 struct SimResult {

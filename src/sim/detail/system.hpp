@@ -97,16 +97,23 @@ class ClothSystem {
   };
   std::vector<GustMode> gusts_;
 
-  // Sparse-Cholesky preconditioner of the filtered matrix S A S + (I − S), refreshed every
-  // `refactor_interval` steps, when h changes, or when the CG slows down.
+  // (Incomplete or complete) sparse-Cholesky preconditioner of the filtered matrix
+  // S A S + (I − S), refreshed every `refactor_interval` steps, when h changes, or when the CG
+  // slows down. With the complete factor of the current step's matrix the filtered PCG converges
+  // in one iteration; a factor a few steps old still needs only a handful.
   struct BlockPos {
     int i, j, p;  // block (i, j) starts at offset p within the columns of block column j
   };
   std::vector<BlockPos> all_blocks_;
-  void refresh_preconditioner(const Eigen::SparseMatrix<double>& A, const Filter& flt,
+  /// Rebuilds the preconditioner when stale; true when it did.
+  bool refresh_preconditioner(const Eigen::SparseMatrix<double>& A, const Filter& flt,
                               double h) const;
   mutable Eigen::SparseMatrix<double> tilde_;
   mutable Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>> chol_;
+  mutable Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>>
+      llt_;
+  mutable BlockMultigrid multigrid_;
+  mutable int fresh_iterations_ = 0;  // iterations of the first solve after the last rebuild
   mutable bool chol_analyzed_ = false;
   mutable bool chol_valid_ = false;
   mutable double chol_h_ = 0;

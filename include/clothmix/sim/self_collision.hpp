@@ -1,0 +1,69 @@
+#pragma once
+// Self-collision of a cloth mesh (docs/simulation.md, "Self-collision"): proximity repulsion
+// between a vertex and the triangles not incident to it, after each implicit step, in the manner
+// of Bridson, Fedkiw & Anderson 2002 ("Robust treatment of collisions, contact and friction for
+// cloth animation", §7.2): candidates from a spatial hash of the swept triangles, the side of
+// each vertex taken from the start of the step, position correction back to `thickness` on that
+// side, an inelastic impulse on the approaching relative normal velocity and Coulomb friction on
+// the relative tangential velocity. Deterministic: fixed pair order, Gauss–Seidel sweeps.
+#include <limits>
+#include <vector>
+
+#include "clothmix/core/types.hpp"
+#include "clothmix/sim/scene.hpp"
+
+namespace clothmix::sim {
+
+/// Closest point on the triangle (a, b, c) to p (Ericson, "Real-Time Collision Detection" §5.1.5).
+/// Returns the distance and, when `bary` is given, the barycentric coordinates (sum 1, each ≥ 0)
+/// of the closest point.
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                               Vec3* bary = nullptr);
+
+/// Smallest distance from any vertex of x (3 × N) to a triangle of F (3 × T) that does not contain
+/// it, over the pairs closer than `radius` (m); +inf when no pair is that close. O(N + T) with a
+/// spatial hash.
+double min_self_distance(const Points& x, const Triangles& F, double radius);
+
+/// Counters of one resolve() call.
+struct SelfCollisionStats {
+  int pairs = 0;        ///< distinct vertex–triangle pairs corrected
+  int corrections = 0;  ///< corrections applied over all sweeps
+  int sweeps = 0;       ///< Gauss–Seidel sweeps run (the last found nothing to correct, unless
+                        ///< the sweep limit was reached)
+  double max_correction = 0;  ///< largest single position correction, m
+};
+
+/// The self-collision pass of one mesh. Holds the triangle list, the incident-triangle exclusion
+/// and the inverse masses (0 for pinned vertices).
+class SelfCollider {
+ public:
+  /// F: 3 × T triangles over `inverse_mass.size()` vertices; inverse masses in 1/kg (0 = pinned,
+  /// never moved). thickness (m) is the separation kept between a vertex and a non-incident
+  /// triangle, friction the Coulomb coefficient between layers, sweeps the maximum number of
+  /// Gauss–Seidel sweeps per call.
+  SelfCollider(const Triangles& F, Eigen::VectorXd inverse_mass, double thickness, double friction,
+               int sweeps);
+
+  /// Resolves the step from x0 (3 × N, start of the step, assumed separated) to x1 with end
+  /// velocities v1 (both 3 × N, modified in place), step h (s). A vertex whose projection falls
+  /// inside a non-incident triangle and that ends closer than `thickness` to it on the side it
+  /// started on — or on the other side, having crossed it during the step — is moved back to
+  /// `thickness` on its starting side (mass-weighted between the vertex and the triangle's
+  /// vertices by the barycentric weights), its approaching relative normal velocity is removed
+  /// (inelastic) and its relative tangential velocity reduced by friction. Vertices pushed into a
+  /// collider are projected back out of it.
+  SelfCollisionStats resolve(const Points& x0, Points& x1, Points& v1, double h,
+                             const std::vector<Collider>& colliders = {}) const;
+
+  double thickness() const { return thickness_; }
+
+ private:
+  Triangles F_;
+  Eigen::VectorXd inv_mass_;
+  double thickness_;
+  double friction_;
+  int sweeps_;
+};
+
+}  // namespace clothmix::sim

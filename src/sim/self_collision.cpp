@@ -1,0 +1,334 @@
+#include "clothmix/sim/self_collision.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
+
+#include "clothmix/core/assert.hpp"
+
+namespace clothmix::sim {
+
+namespace {
+
+struct Box {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = Vec3::Constant(-std::numeric_limits<double>::infinity());
+  void add(const Vec3& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  void inflate(double r) {
+    lo.array() -= r;
+    hi.array() += r;
+  }
+  bool overlaps(const Box& o) const {
+    return (lo.array() <= o.hi.array()).all() && (o.lo.array() <= hi.array()).all();
+  }
+  bool finite() const { return lo.allFinite() && hi.allFinite(); }
+};
+
+// A uniform grid of cells stored as sorted (cell key, id) pairs: deterministic (no iteration over
+// a hash table) and allocation-light. Keys wrap around every 2^21 cells per axis; a wrapped
+// collision only adds candidates, which the exact box test removes.
+class CellHash {
+ public:
+  explicit CellHash(double cell) : inv_(1.0 / cell) {}
+
+  void add(const Box& b, int id) {
+    const auto [lo, hi] = range(b);
+    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) entries_.emplace_back(key(i, j, k), id);
+  }
+  void finish() { std::sort(entries_.begin(), entries_.end()); }
+
+  /// Calls f(id) for every id stored in a cell that b overlaps (ids may repeat).
+  template <class F>
+  void visit(const Box& b, F&& f) const {
+    const auto [lo, hi] = range(b);
+    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
+          const std::int64_t kk = key(i, j, k);
+          auto it = std::lower_bound(entries_.begin(), entries_.end(),
+                                     std::pair<std::int64_t, int>(kk, -1));
+          for (; it != entries_.end() && it->first == kk; ++it) f(it->second);
+        }
+  }
+
+ private:
+  using Cell = std::array<std::int64_t, 3>;
+  std::pair<Cell, Cell> range(const Box& b) const {
+    Cell lo, hi;
+    for (int a = 0; a < 3; ++a) {
+      lo[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(std::floor(b.lo(a) * inv_));
+      hi[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(std::floor(b.hi(a) * inv_));
+    }
+    return {lo, hi};
+  }
+  static std::int64_t key(std::int64_t i, std::int64_t j, std::int64_t k) {
+    constexpr std::int64_t m = (std::int64_t{1} << 21) - 1;
+    return ((i & m) << 42) | ((j & m) << 21) | (k & m);
+  }
+  double inv_;
+  std::vector<std::pair<std::int64_t, int>> entries_;
+};
+
+bool incident(const Triangles& F, Index t, Index i) {
+  return F(0, t) == i || F(1, t) == i || F(2, t) == i;
+}
+
+double mean_edge_length(const Points& x, const Triangles& F) {
+  double sum = 0;
+  for (Index t = 0; t < F.cols(); ++t)
+    for (int a = 0; a < 3; ++a) sum += (x.col(F((a + 1) % 3, t)) - x.col(F(a, t))).norm();
+  return F.cols() > 0 ? sum / (3.0 * static_cast<double>(F.cols())) : 0.0;
+}
+
+// Vertex–triangle pairs (vertex ascending, then triangle ascending) whose boxes overlap: the
+// vertex's box over x0 and x1 and the triangle's over its vertices at x0 and x1, both inflated by
+// `margin`. Incident triangles are left out.
+std::vector<std::pair<int, int>> candidate_pairs(const Points& x0, const Points& x1,
+                                                 const Triangles& F, double margin, double cell) {
+  const Index n = x1.cols(), nt = F.cols();
+  std::vector<Box> tri_box(static_cast<std::size_t>(nt));
+  CellHash hash(cell);
+  for (Index t = 0; t < nt; ++t) {
+    Box b;
+    for (int a = 0; a < 3; ++a) {
+      b.add(x0.col(F(a, t)));
+      b.add(x1.col(F(a, t)));
+    }
+    b.inflate(margin);
+    tri_box[static_cast<std::size_t>(t)] = b;
+    if (b.finite()) hash.add(b, static_cast<int>(t));
+  }
+  hash.finish();
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> cand;
+  for (Index i = 0; i < n; ++i) {
+    Box b;
+    b.add(x0.col(i));
+    b.add(x1.col(i));
+    b.inflate(margin);
+    if (!b.finite()) continue;
+    cand.clear();
+    hash.visit(b, [&](int t) {
+      if (!incident(F, t, i) && b.overlaps(tri_box[static_cast<std::size_t>(t)])) cand.push_back(t);
+    });
+    std::sort(cand.begin(), cand.end());
+    cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+    for (int t : cand) pairs.emplace_back(static_cast<int>(i), t);
+  }
+  return pairs;
+}
+
+// The p-th (0..1) quantile of the vertex displacements |x1 − x0|.
+double displacement_quantile(const Points& x0, const Points& x1, double p) {
+  const Index n = x1.cols();
+  if (n == 0) return 0;
+  Eigen::VectorXd d = (x1 - x0).colwise().norm().transpose();
+  std::vector<double> v(d.data(), d.data() + n);
+  const auto k = static_cast<std::size_t>(p * static_cast<double>(n - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return std::isfinite(v[k]) ? v[k] : 0.0;
+}
+
+}  // namespace
+
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                               Vec3* bary) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  Vec3 w;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) {
+    w = Vec3(1, 0, 0);
+  } else {
+    const Vec3 bp = p - b;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+    const Vec3 cp = p - c;
+    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+    const double vc = d1 * d4 - d3 * d2;
+    const double vb = d5 * d2 - d1 * d6;
+    const double va = d3 * d6 - d5 * d4;
+    if (d3 >= 0 && d4 <= d3) {
+      w = Vec3(0, 1, 0);
+    } else if (d6 >= 0 && d5 <= d6) {
+      w = Vec3(0, 0, 1);
+    } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+      const double s = d1 / (d1 - d3);
+      w = Vec3(1 - s, s, 0);
+    } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+      const double s = d2 / (d2 - d6);
+      w = Vec3(1 - s, 0, s);
+    } else if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+      const double s = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+      w = Vec3(0, 1 - s, s);
+    } else {
+      const double den = va + vb + vc;
+      if (!(std::abs(den) > 0)) {  // degenerate triangle: nearest vertex
+        const double da = ap.squaredNorm(), db = bp.squaredNorm(), dc = cp.squaredNorm();
+        w = da <= db && da <= dc ? Vec3(1, 0, 0) : (db <= dc ? Vec3(0, 1, 0) : Vec3(0, 0, 1));
+      } else {
+        const double s = vb / den, u = vc / den;
+        w = Vec3(1 - s - u, s, u);
+      }
+    }
+  }
+  if (bary) *bary = w;
+  return (p - (w(0) * a + w(1) * b + w(2) * c)).norm();
+}
+
+double min_self_distance(const Points& x, const Triangles& F, double radius) {
+  double best = std::numeric_limits<double>::infinity();
+  if (F.cols() == 0 || !(radius > 0)) return best;
+  const double cell = std::max(mean_edge_length(x, F), radius);
+  if (!(cell > 0) || !std::isfinite(cell)) return best;
+  for (const auto& [i, t] : candidate_pairs(x, x, F, radius, cell)) {
+    const double d =
+        point_triangle_distance(x.col(i), x.col(F(0, t)), x.col(F(1, t)), x.col(F(2, t)));
+    if (d < radius) best = std::min(best, d);
+  }
+  return best;
+}
+
+SelfCollider::SelfCollider(const Triangles& F, Eigen::VectorXd inverse_mass, double thickness,
+                           double friction, int sweeps)
+    : F_(F),
+      inv_mass_(std::move(inverse_mass)),
+      thickness_(thickness),
+      friction_(friction),
+      sweeps_(sweeps) {
+  CLOTHMIX_ASSERT(thickness_ > 0 && friction_ >= 0 && sweeps_ >= 0, "self-collision settings");
+}
+
+SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v1, double h,
+                                         const std::vector<Collider>& colliders) const {
+  SelfCollisionStats st;
+  CLOTHMIX_ASSERT(x0.cols() == x1.cols() && v1.cols() == x1.cols() && inv_mass_.size() == x1.cols(),
+                  "sizes");
+  if (F_.cols() == 0 || sweeps_ == 0 || !(h > 0)) return st;
+  const double thick = thickness_;
+
+  // A vertex pushed into a collider is projected back out of it right away, so a layer resting
+  // on the ground ends up lifted over the sweeps rather than the layer below it pushed down.
+  const Eigen::VectorXd& w = inv_mass_;
+
+  // Cells about one edge long, or larger when most vertices move further than that in the step.
+  const double cell = std::max(
+      {mean_edge_length(x1, F_), 4 * thick, displacement_quantile(x0, x1, 0.9) + 2 * thick});
+  if (!std::isfinite(cell)) return st;
+  const auto pairs = candidate_pairs(x0, x1, F_, thick, cell);
+  std::vector<char> hit(pairs.size(), 0);
+
+  const auto push_out_of_colliders = [&](Index i) {
+    for (const auto& c : colliders) {
+      Vec3 nrm;
+      const double d = c.distance(x1.col(i), &nrm);
+      if (d < 0) {
+        x1.col(i) -= d * nrm;
+        const double vn = v1.col(i).dot(nrm);
+        if (vn < 0) v1.col(i) -= vn * nrm;
+      }
+    }
+  };
+
+  double max_move = 0;
+  // One pair: returns whether it was corrected.
+  const auto correct = [&](int i, int t) -> bool {
+    const int k[3] = {F_(0, t), F_(1, t), F_(2, t)};
+    const Vec3 p1 = x1.col(i);
+    const Vec3 a1 = x1.col(k[0]), b1 = x1.col(k[1]), c1 = x1.col(k[2]);
+    const Vec3 n1raw = (b1 - a1).cross(c1 - a1);
+    const double area2 = n1raw.norm();
+    if (!(area2 > 0)) return false;
+    const Vec3 n1 = n1raw / area2;
+    // Barycentric coordinates of p1's projection onto the triangle's plane.
+    const double s1 = (p1 - a1).dot(n1);
+    const Vec3 q = p1 - s1 * n1;
+    Vec3 bary((b1 - q).cross(c1 - q).dot(n1) / area2, (c1 - q).cross(a1 - q).dot(n1) / area2, 0);
+    bary(2) = 1 - bary(0) - bary(1);
+    // Tolerance: a thickness beyond the edges (in barycentric units, via the heights).
+    const double longest = std::max({(b1 - a1).norm(), (c1 - b1).norm(), (a1 - c1).norm(), 1e-300});
+    const double tol = thick * longest / area2;
+    Vec3 nn;
+    double gap;
+    if (bary.minCoeff() >= -tol) {
+      // Face region: the side comes from the start of the step, so a crossing is undone.
+      const Vec3 a0 = x0.col(k[0]), b0 = x0.col(k[1]), c0 = x0.col(k[2]);
+      const Vec3 n0raw = (b0 - a0).cross(c0 - a0);
+      if (!(n0raw.norm() > 0)) return false;
+      const double s0 = (x0.col(i) - a0).dot(n0raw);
+      const double side = s0 >= 0 ? 1.0 : -1.0;
+      if (n0raw.dot(n1) <= 0) return false;  // the triangle turned over in one step: no side
+      gap = side * s1;
+      if (gap >= thick * (1 - 1e-9)) return false;
+      bary = bary.cwiseMax(0.0);
+      bary /= bary.sum();
+      // A vertex can only be behind the triangle by what it moved relative to it.
+      const Vec3 rel =
+          (p1 - x0.col(i)) - (bary(0) * (a1 - a0) + bary(1) * (b1 - b0) + bary(2) * (c1 - c0));
+      if (gap < -(rel.norm() + thick)) return false;
+      nn = side * n1;
+    } else {
+      // Edge or corner region: plain proximity along the closest-point direction.
+      const double d = point_triangle_distance(p1, a1, b1, c1, &bary);
+      if (d >= thick * (1 - 1e-9) || !(d > 0)) return false;
+      nn = (p1 - (bary(0) * a1 + bary(1) * b1 + bary(2) * c1)) / d;
+      gap = d;
+    }
+    const double wi = w(i);
+    double denom = wi;
+    for (int a = 0; a < 3; ++a) denom += bary(a) * bary(a) * w(k[a]);
+    if (!(denom > 0)) return false;
+    // No vertex moves further than the gap in one correction (a triangle vertex with a small
+    // weight, alone free to move, would otherwise be thrown by gap / weight); the remaining sweeps
+    // close what is left.
+    denom = std::max(denom, wi);
+    for (int a = 0; a < 3; ++a) denom = std::max(denom, bary(a) * w(k[a]));
+    // Position: back to `thickness` on the starting side, mass-weighted.
+    const double lam = (thick - gap) / denom;
+    max_move = std::max(max_move, thick - gap);
+    x1.col(i) += wi * lam * nn;
+    for (int a = 0; a < 3; ++a) x1.col(k[a]) -= bary(a) * w(k[a]) * lam * nn;
+    // Velocity: inelastic normal impulse, then Coulomb friction on the relative tangential part.
+    const Vec3 vrel =
+        v1.col(i) - (bary(0) * v1.col(k[0]) + bary(1) * v1.col(k[1]) + bary(2) * v1.col(k[2]));
+    const double vn = vrel.dot(nn);
+    // The normal velocity change that stops the approach plus the one implied by the correction.
+    const double dvn = std::max(-vn, 0.0) + (thick - gap) / h;
+    Vec3 dv = Vec3::Zero();
+    if (vn < 0) dv -= vn * nn;
+    const Vec3 vt = vrel - vn * nn;
+    const double lt = vt.norm();
+    if (lt > 0) dv -= std::min(1.0, friction_ * dvn / lt) * vt;
+    const Vec3 j = dv / denom;
+    v1.col(i) += wi * j;
+    for (int a = 0; a < 3; ++a) v1.col(k[a]) -= bary(a) * w(k[a]) * j;
+    if (!colliders.empty()) {
+      push_out_of_colliders(i);
+      for (int a = 0; a < 3; ++a) push_out_of_colliders(k[a]);
+    }
+    return true;
+  };
+
+  for (int s = 0; s < sweeps_; ++s) {
+    int count = 0;
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      if (correct(pairs[p].first, pairs[p].second)) {
+        ++count;
+        hit[p] = 1;
+      }
+    }
+    ++st.sweeps;
+    st.corrections += count;
+    if (count == 0) break;
+  }
+  for (char c : hit) st.pairs += c;
+  st.max_correction = max_move;
+  return st;
+}
+
+}  // namespace clothmix::sim

@@ -1,0 +1,118 @@
+// Self-collision: the point–triangle distance, one vertex crossing a triangle, and a sheet that
+// falls edge first onto the ground and folds onto itself (layers stay apart with the pass on and
+// pass through each other with it off).
+#include "clothmix/sim/self_collision.hpp"
+
+#include <gtest/gtest.h>
+
+#include "clothmix/mesh/grid.hpp"
+#include "clothmix/sim/simulator.hpp"
+
+namespace clothmix::sim {
+namespace {
+
+TEST(SelfCollision, PointTriangleDistanceInEveryRegion) {
+  const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  Vec3 w;
+  EXPECT_DOUBLE_EQ(point_triangle_distance(Vec3(0.25, 0.25, 0.3), a, b, c, &w), 0.3);
+  EXPECT_NEAR((w - Vec3(0.5, 0.25, 0.25)).norm(), 0, 1e-12);
+  EXPECT_DOUBLE_EQ(point_triangle_distance(Vec3(-1, -1, 0), a, b, c, &w), std::sqrt(2.0));
+  EXPECT_EQ(w, Vec3(1, 0, 0));
+  EXPECT_DOUBLE_EQ(point_triangle_distance(Vec3(0.5, -2, 0), a, b, c, &w), 2.0);
+  EXPECT_NEAR((w - Vec3(0.5, 0.5, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR(point_triangle_distance(Vec3(1, 1, 0), a, b, c, &w), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR((w - Vec3(0, 0.5, 0.5)).norm(), 0, 1e-12);
+}
+
+// Two triangles: a free vertex (its own triangle far away, so it is not incident) above a
+// triangle, ending the step below it.
+TEST(SelfCollision, VertexThatCrossedATriangleGoesBackToItsSide) {
+  Triangles F(3, 2);
+  F.col(0) << 0, 1, 2;  // the obstacle, in y = 0, normal +y
+  F.col(1) << 3, 4, 5;  // the vertex 3 with two far vertices
+  Points x0(3, 6);
+  x0.col(0) = Vec3(-1, 0, 1);
+  x0.col(1) = Vec3(1, 0, 1);
+  x0.col(2) = Vec3(0, 0, -1);
+  x0.col(3) = Vec3(0, 0.02, 0);
+  x0.col(4) = Vec3(5, 5, 5);
+  x0.col(5) = Vec3(6, 5, 5);
+  Points x1 = x0, v1 = Points::Zero(3, 6);
+  x1.col(3) = Vec3(0.01, -0.03, 0);  // moved 5 cm down and through
+  v1.col(3) = Vec3(2.0, -1.2, 0);
+  Eigen::VectorXd inv = Eigen::VectorXd::Ones(6);
+  inv.head(3).setZero();  // the obstacle does not move
+  const double thick = 0.005;
+  const SelfCollider sc(F, inv, thick, /*friction=*/0.5, /*sweeps=*/4);
+  const auto st = sc.resolve(x0, x1, v1, 1.0 / 24);
+  EXPECT_EQ(st.pairs, 1);
+  EXPECT_NEAR(x1(1, 3), thick, 1e-12);  // back on top, at the thickness
+  EXPECT_NEAR(x1(0, 3), 0.01, 1e-12);   // only along the normal
+  EXPECT_EQ(v1(1, 3), 0.0);             // inelastic: no approaching normal velocity
+  EXPECT_GT(v1(0, 3), 0.0);             // friction slows the sliding ...
+  EXPECT_LT(v1(0, 3), 2.0);             // ... without stopping it (μ Δv_n < |v_t|)
+  EXPECT_EQ(x1.leftCols(3), x0.leftCols(3));
+  // The same vertex well above the triangle at the end is left alone.
+  Points x2 = x0, v2 = Points::Zero(3, 6);
+  x2.col(3) = Vec3(0, 0.01, 0);
+  EXPECT_EQ(sc.resolve(x0, x2, v2, 1.0 / 24).pairs, 0);
+  EXPECT_EQ(x2(1, 3), 0.01);
+  EXPECT_NEAR(min_self_distance(x2, F, 0.05), 0.01, 1e-12);
+  EXPECT_EQ(min_self_distance(x2, F, 0.005), std::numeric_limits<double>::infinity());
+}
+
+// A 1 m sheet held vertically, its lower edge 2 cm above the ground, slightly tilted: it falls
+// edge first and piles up in folds.
+Scene folding_sheet(bool self_collision) {
+  Scene s;
+  s.name = "fold";
+  mesh::GridOptions g;
+  g.nx = g.ny = 12;
+  g.width = g.height = 1.0;
+  g.plane = mesh::GridPlane::XY;
+  g.origin = Vec3(-0.5, 1.02, 0);  // the top edge
+  s.mesh = mesh::make_grid(g);
+  // Tilt the sheet by 8° about its lower edge so it folds to one side.
+  const Mat3 rot = Eigen::AngleAxisd(0.14, Vec3::UnitX()).toRotationMatrix();
+  const Vec3 pivot(0, 0.02, 0);
+  for (Index i = 0; i < s.mesh.vertex_count(); ++i)
+    s.mesh.V.col(i) = pivot + rot * (s.mesh.V.col(i) - pivot);
+  s.material.bend_stiffness = 1e-4;
+  s.colliders.push_back(Collider{});
+  s.frames = 40;
+  s.solver.self_collision = self_collision;
+  s.solver.cg_tolerance = 1e-5;  // the fold itself should not depend on the solver's accuracy
+  return s;
+}
+
+double min_self_distance_over(const Scene& s, const SimResult& r, double radius) {
+  double mn = std::numeric_limits<double>::infinity();
+  for (Index f = 0; f < r.motion.X.cols(); ++f) {
+    const Points x = frame_points(r.motion.X, f);
+    mn = std::min(mn, min_self_distance(x, s.mesh.F, radius));
+  }
+  return mn;
+}
+
+TEST(SelfCollision, FoldingSheetKeepsItsLayersApart) {
+  const Scene on = folding_sheet(true);
+  const double thick = on.solver.self_thickness;
+  const SimResult r_on = simulate(on);
+  ASSERT_EQ(r_on.motion.X.cols(), on.frames);
+  // It did fold: the pass corrected pairs, and the sheet ends low and compact.
+  long pairs = 0;
+  for (const auto& f : r_on.frames) pairs += f.self_collision_pairs;
+  EXPECT_GT(pairs, 0);
+  EXPECT_GE(min_self_distance_over(on, r_on, 4 * thick), 0.5 * thick);
+  EXPECT_GE(r_on.frames.back().min_self_distance, 0.5 * thick);
+  for (const auto& f : r_on.frames) EXPECT_GE(f.min_collider_distance, -1e-9);
+  // Without the pass the layers pass through each other: the same measure fails.
+  const Scene off = folding_sheet(false);
+  const SimResult r_off = simulate(off);
+  EXPECT_LT(min_self_distance_over(off, r_off, 4 * thick), 0.5 * thick);
+  // Deterministic with the pass on.
+  EXPECT_EQ(simulate(on).motion.X, r_on.motion.X);
+}
+
+}  // namespace
+}  // namespace clothmix::sim
