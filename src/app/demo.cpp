@@ -129,7 +129,8 @@ ProgressCallback tagged(const ProgressCallback& cb, const std::string& id) {
 }
 
 ReportMeasures to_report(const synth::MotionMeasures& m) {
-  return {m.max_strain, m.mean_strain, m.p99_strain, m.min_height};
+  return {m.max_strain, m.mean_strain, m.p99_strain,
+          m.min_height, m.max_stretch, m.max_compression};
 }
 
 // Per-frame max edge strain of a motion against its mesh's rest lengths (mesh.V).
@@ -320,11 +321,12 @@ std::vector<std::string> findings(const std::vector<RunRecord>& runs) {
   const RunRecord* u = find_run(runs, "fig6_unconstrained");
   if (c && u) {
     out.push_back(fmt::format(
-        "Figure 6: with α + pβ = 1 the largest edge strain is {:.2f}% (mean {:.3f}%); without the "
-        "constraint it is {:.2f}% (mean {:.3f}%): {}.",
-        100 * c->report.measures.max_strain, 100 * c->report.measures.mean_strain,
+        "Figure 6: with α + pβ = 1 the largest stretch is {:.2f}% (largest |strain| {:.2f}%, mean "
+        "{:.3f}%); without the constraint it is {:.2f}% (|strain| {:.2f}%, mean {:.3f}%): {}.",
+        100 * c->report.measures.max_stretch, 100 * c->report.measures.max_strain,
+        100 * c->report.measures.mean_strain, 100 * u->report.measures.max_stretch,
         100 * u->report.measures.max_strain, 100 * u->report.measures.mean_strain,
-        u->report.measures.max_strain > c->report.measures.max_strain
+        u->report.measures.max_stretch > c->report.measures.max_stretch
             ? "the unconstrained mix over-stretches"
             : "the unconstrained mix does NOT stretch more here"));
   }
@@ -342,6 +344,14 @@ std::vector<std::string> findings(const std::vector<RunRecord>& runs) {
         da ? fmt::format(" (each differs from the {} by about {:.1f} mm)", a->report.target,
                          da->rms_mm)
            : std::string()));
+  }
+  if (const RunRecord* f5 = find_run(runs, "fig5")) {
+    const auto& rep = f5->result.decomposition->model.report;
+    out.push_back(fmt::format(
+        "ICA of the flag and the wave (used by every flag + wave recipe, decomposed once): {} "
+        "components, {:.2f}% of the variance, FastICA {} after {} iterations (last change {:.2g}).",
+        rep.components, 100 * rep.explained_variance,
+        rep.converged ? "converged" : "did NOT converge", rep.iterations, rep.final_change));
   }
   if (const RunRecord* id = find_run(runs, "identity")) {
     if (const auto* d = difference_to(id->report, id->report.target)) {
@@ -405,6 +415,7 @@ DemoSummary run_demo(const DemoOptions& options) {
   report.quick = options.quick;
 
   MotionCache cache;
+  DecompositionCache decompositions;  // recipes over the same motions and options decompose once
   std::map<std::string, std::size_t> input_index;  // name → report.inputs
   for (std::size_t r = 0; r < runs.size(); ++r) {
     RunRecord& run = runs[r];
@@ -414,6 +425,7 @@ DemoSummary run_demo(const DemoOptions& options) {
     RunOptions ro;
     ro.progress = tagged(options.progress, run.item.id);
     ro.cache = &cache;
+    ro.decompositions = &decompositions;
     ro.write_outputs = false;
 
     // Resolve first (timed) so that simulation time is reported per input motion.

@@ -284,6 +284,8 @@ synth::EditSpec parse_edit(Reader& r, const Recipe& recipe) {
   sel.rank_on = r.choice<synth::RankOn>("rank_on", synth::parse_rank_on).value_or(sel.rank_on);
   sel.split = r.integer("split", 0, 100000000).value_or(0);
   if (auto c = r.int_list("components")) sel.components = *c;
+  if (auto c = r.int_list("solo")) sel.solo = *c;
+  if (auto c = r.int_list("mute")) sel.mute = *c;
   if (sel.mode == synth::SelectionMode::Components && sel.components.empty())
     r.fail("components", "selection = \"components\" without components",
            "components = [i, j, …] (0-based component indices)");
@@ -292,7 +294,8 @@ synth::EditSpec parse_edit(Reader& r, const Recipe& recipe) {
   e.symmetric = r.boolean("symmetric").value_or(false);
   r.finish(
       "target, target_frames, mode, source, source_frames, source_weight, sources, alpha, "
-      "beta, constrain, selection, p, measure, rank_on, split, components, mapping, symmetric");
+      "beta, constrain, selection, p, measure, rank_on, split, components, solo, mute, mapping, "
+      "symmetric");
   // Everything but the motions' lengths can be checked now.
   const std::vector<Index> unknown_lengths(recipe.motions.size(),
                                            std::numeric_limits<Index>::max() / 4);
@@ -371,7 +374,8 @@ Recipe parse_recipe(const std::string& text, const std::string& file, const std:
       if (auto res = r.integer("resolution", 2, 100000)) m.resolution = static_cast<int>(*res);
       if (overrides.scene_frames) m.frames = overrides.scene_frames;
       if (overrides.scene_resolution) m.resolution = overrides.scene_resolution;
-      r.finish("name, scene, frames, resolution");
+      m.skip = static_cast<int>(r.integer("skip", 0, 10000000).value_or(0));
+      r.finish("name, scene, frames, resolution, skip");
     } else {
       m.kind = MotionSpec::Kind::Generator;
       Reader g(*r.table("generate"), r.key("generate"), file);
@@ -514,6 +518,7 @@ std::string format_recipe(const Recipe& recipe, const std::string& dir) {
         out << "scene = " << quoted(relative_to(m.scene, dir)) << "\n";
         if (m.frames) out << "frames = " << *m.frames << "\n";
         if (m.resolution) out << "resolution = " << *m.resolution << "\n";
+        if (m.skip > 0) out << "skip = " << m.skip << "\n";
         break;
       case MotionSpec::Kind::Generator: {
         const synth::GenerateOptions& g = m.generate;
@@ -557,6 +562,13 @@ std::string format_recipe(const Recipe& recipe, const std::string& dir) {
       out << "components = [";
       for (std::size_t k = 0; k < e.selection.components.size(); ++k)
         out << (k ? ", " : "") << e.selection.components[k];
+      out << "]\n";
+    }
+    for (const auto& [key, list] :
+         {std::pair{"solo", &e.selection.solo}, std::pair{"mute", &e.selection.mute}}) {
+      if (list->empty()) continue;
+      out << key << " = [";
+      for (std::size_t k = 0; k < list->size(); ++k) out << (k ? ", " : "") << (*list)[k];
       out << "]\n";
     }
     out << "mapping = " << quoted(synth::to_string(e.mapping)) << "\n"

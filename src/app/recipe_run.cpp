@@ -27,6 +27,18 @@ void MotionCache::insert(const std::string& key, std::shared_ptr<const mesh::Mot
   motions_[key] = std::move(motion);
 }
 
+std::shared_ptr<const synth::Decomposition> DecompositionCache::find(const std::string& key) const {
+  const auto it = decompositions_.find(key);
+  if (it == decompositions_.end()) return nullptr;
+  ++hits_;
+  return it->second;
+}
+
+void DecompositionCache::insert(const std::string& key,
+                                std::shared_ptr<const synth::Decomposition> decomposition) {
+  decompositions_[key] = std::move(decomposition);
+}
+
 namespace {
 
 std::string motion_key(const Recipe& recipe, std::size_t k) {
@@ -47,8 +59,8 @@ std::string cache_key(const Recipe& recipe, std::size_t k, const std::vector<std
       return fmt::format("cache|{}|{}|{}", canonical_or(m.cache), canonical_or(m.mesh),
                          m.fps ? fmt::format("{}", *m.fps) : "");
     case MotionSpec::Kind::Scene:
-      return fmt::format("scene|{}|{}|{}", canonical_or(m.scene), m.frames ? *m.frames : -1,
-                         m.resolution ? *m.resolution : -1);
+      return fmt::format("scene|{}|{}|{}|{}", canonical_or(m.scene), m.frames ? *m.frames : -1,
+                         m.resolution ? *m.resolution : -1, m.skip);
     case MotionSpec::Kind::Generator: {
       const synth::GenerateOptions& g = m.generate;
       std::string mesh =
@@ -80,11 +92,18 @@ mesh::Motion resolve_one(const Recipe& recipe, std::size_t k,
       sim::SceneOverrides so;
       so.frames = m.frames;
       so.resolution = m.resolution;
-      const sim::Scene scene = sim::load_scene(m.scene, so);
+      sim::Scene scene = sim::load_scene(m.scene, so);
+      scene.frames += m.skip;  // the warm-up is simulated, then dropped
       report_progress(options.progress, {.stage = "simulate", .fraction = 0, .detail = scene.name});
       sim::SimulateOptions sopt;
       sopt.progress = options.progress;
-      return sim::simulate(scene, sopt).motion;
+      mesh::Motion motion = sim::simulate(scene, sopt).motion;
+      if (m.skip > 0) {
+        const Frames kept = motion.X.rightCols(motion.X.cols() - m.skip);
+        motion.X = kept;
+        motion.start_frame += m.skip;
+      }
+      return motion;
     }
     case MotionSpec::Kind::Generator: {
       synth::GenerateOptions g = m.generate;
@@ -107,6 +126,26 @@ mesh::Motion resolve_one(const Recipe& recipe, std::size_t k,
     }
   }
   throw InternalError("unknown motion kind");
+}
+
+/// The DecompositionCache key of the recipe's motions and decomposition options.
+std::string decomposition_key(const Recipe& recipe) {
+  std::vector<std::string> keys;
+  std::string out;
+  for (std::size_t k = 0; k < recipe.motions.size(); ++k) {
+    keys.push_back(cache_key(recipe, k, keys));
+    out += fmt::format("{}={};", recipe.motions[k].name, keys.back());
+  }
+  const synth::DecomposeOptions& d = recipe.decompose;
+  const ica::IcaOptions& i = d.ica;
+  if (i.init == ica::InitMode::Given) return {};  // a hand-given start: not cached
+  out += fmt::format("|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", synth::to_string(d.domain),
+                     i.components, i.variance, static_cast<int>(i.algorithm),
+                     static_cast<int>(i.fun), i.logcosh_alpha, i.tol, i.max_iter, i.seed,
+                     i.restarts, static_cast<int>(i.init), i.restart_tolerance,
+                     static_cast<int>(i.route), i.oversampling, i.power_iterations);
+  out += fmt::format("|{}", i.rank_tolerance);
+  return out;
 }
 
 }  // namespace
@@ -261,12 +300,21 @@ RecipeResult run_recipe(const Recipe& recipe, const RunOptions& options) {
 
   synth::DecomposeOptions dopt = recipe.decompose;
   dopt.progress = options.progress;
-  try {
-    result.decomposition =
-        std::make_shared<const synth::Decomposition>(synth::decompose_motions(motions, dopt));
-  } catch (const UsageError& e) {
-    throw InputError({.file = recipe.file, .key = "decompose"}, e.what(),
-                     "components ≤ the data's rank (or components = 0 for a variance target)");
+  const std::string key =
+      options.cache && options.decompositions ? decomposition_key(recipe) : std::string();
+  if (!key.empty()) result.decomposition = options.decompositions->find(key);
+  // A cached decomposition holds its own copy of the motions, equal to `motions` by the key.
+  if (!result.decomposition) {
+    try {
+      result.decomposition =
+          std::make_shared<const synth::Decomposition>(synth::decompose_motions(motions, dopt));
+    } catch (const UsageError& e) {
+      throw InputError({.file = recipe.file, .key = "decompose"}, e.what(),
+                       "components ≤ the data's rank (or components = 0 for a variance target)");
+    }
+    if (!key.empty()) options.decompositions->insert(key, result.decomposition);
+  } else {
+    report_progress(options.progress, {.stage = "decompose", .fraction = 1, .detail = "cached"});
   }
   const synth::Decomposition& d = *result.decomposition;
   result.synthesis = run_edits(recipe, d, options.progress);

@@ -85,10 +85,9 @@ std::string differences_summary(const ReportResult& r) {
 }
 
 json measures_json(const ReportMeasures& m) {
-  return {{"max_strain", number(m.max_strain)},
-          {"mean_strain", number(m.mean_strain)},
-          {"p99_strain", number(m.p99_strain)},
-          {"min_height_m", number(m.min_height)}};
+  return {{"max_strain", number(m.max_strain)},           {"mean_strain", number(m.mean_strain)},
+          {"p99_strain", number(m.p99_strain)},           {"max_stretch", number(m.max_stretch)},
+          {"max_compression", number(m.max_compression)}, {"min_height_m", number(m.min_height)}};
 }
 
 }  // namespace
@@ -101,7 +100,9 @@ std::string report_markdown(const DemoReport& r) {
   md += fmt::format(" in {:.1f} s{}.\n\n", r.seconds,
                     r.quick ? " — quick mode: reduced resolution and frame counts" : "");
   md +=
-      "Strain is the edge strain |l − l0| / l0 against the rest pose over all edges and frames; "
+      "Strain is the edge strain |l − l0| / l0 against the rest pose over all edges and frames "
+      "(stretch: the largest l / l0 − 1, the over-stretch cloth resists; compression: the largest "
+      "1 − l / l0, which real cloth takes up by buckling); "
       "the height is the lowest vertex above the ground over all frames; the difference to an "
       "input is the RMS per-vertex distance over the frames both have, in millimetres. "
       "The same numbers are in [report.json](report.json).\n\n";
@@ -127,17 +128,18 @@ std::string report_markdown(const DemoReport& r) {
 
   md += "## Results\n\n";
   md +=
-      "| result | max strain % | mean strain % | min height mm | RMS difference to inputs, mm "
-      "| components selected |\n";
-  md += "|---|---:|---:|---:|---|---|\n";
+      "| result | max strain % | max stretch % | max compression % | mean strain % | "
+      "min height mm | RMS difference to inputs, mm | components selected |\n";
+  md += "|---|---:|---:|---:|---:|---:|---|---|\n";
   for (const auto& res : r.results) {
     std::string sel;
     for (const auto& s : res.selections) {
       if (!sel.empty()) sel += "; ";
       sel += selection_summary(s);
     }
-    md += fmt::format("| [{}](#{}) | {} | {} | {} | {} | {} |\n", cell(res.id), res.id,
-                      percent(res.measures.max_strain), percent(res.measures.mean_strain),
+    md += fmt::format("| [{}](#{}) | {} | {} | {} | {} | {} | {} | {} |\n", cell(res.id), res.id,
+                      percent(res.measures.max_strain), percent(res.measures.max_stretch),
+                      percent(res.measures.max_compression), percent(res.measures.mean_strain),
                       millimetres(res.measures.min_height), cell(differences_summary(res)),
                       cell(sel.empty() ? "–" : sel));
   }
@@ -153,9 +155,11 @@ std::string report_markdown(const DemoReport& r) {
     if (!res.target.empty()) md += fmt::format("- Edited motion: {}\n", res.target);
     md += fmt::format("- Decomposition: {} components, {}% of the variance\n", res.component_count,
                       fixed(100 * res.explained_variance, 2));
-    md += fmt::format("- Edge strain: max {}%, mean {}%, 99th percentile {}%\n",
-                      percent(res.measures.max_strain), percent(res.measures.mean_strain),
-                      percent(res.measures.p99_strain));
+    md += fmt::format(
+        "- Edge strain: max {}% (stretch {}%, compression {}%), mean {}%, 99th percentile {}%\n",
+        percent(res.measures.max_strain), percent(res.measures.max_stretch),
+        percent(res.measures.max_compression), percent(res.measures.mean_strain),
+        percent(res.measures.p99_strain));
     md += fmt::format("- Lowest point above the ground: {} mm\n",
                       millimetres(res.measures.min_height));
     for (const auto& d : res.differences) {

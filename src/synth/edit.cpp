@@ -131,6 +131,17 @@ std::optional<EditProblem> find_edit_problem(const std::vector<Index>& frame_cou
       }
     }
   }
+  for (const auto* list : {&sel.solo, &sel.mute}) {
+    for (int c : *list) {
+      if (c < 0 || (component_count >= 0 && c >= component_count)) {
+        return EditProblem{list == &sel.solo ? "selection.solo" : "selection.mute",
+                           "component " + std::to_string(c) + " does not exist",
+                           component_count >= 0
+                               ? "indices 0 … " + std::to_string(component_count - 1)
+                               : "indices ≥ 0"};
+      }
+    }
+  }
   if (spec.alpha && !std::isfinite(*spec.alpha))
     return EditProblem{"alpha", "α is not finite", "a finite number"};
   if (spec.beta && !std::isfinite(*spec.beta))

@@ -3,10 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "clothmix/core/error.hpp"
 
 namespace clothmix::synth {
+
+namespace {
+// Arc-length intervals of the wave's shape table over the cloth's extent L.
+constexpr int kWaveIntervals = 512;
+using Vec2 = Eigen::Vector2d;
+}  // namespace
 
 std::string to_string(GeneratorKind kind) {
   switch (kind) {
@@ -58,6 +65,10 @@ void check_generate(const GenerateOptions& o) {
     throw UsageError("ramp " + std::to_string(o.ramp) + " (expected ≥ 0 seconds)");
   if (!(o.wavelength >= 0) || !std::isfinite(o.wavelength))
     throw UsageError("wavelength " + std::to_string(o.wavelength) + " (expected ≥ 0 metres)");
+  if (o.kind == GeneratorKind::Twist && std::abs(o.amplitude) > std::numbers::pi) {
+    throw UsageError("twist amplitude " + std::to_string(o.amplitude) +
+                     " rad (expected |amplitude| ≤ π: more than a half turn tears the cloth)");
+  }
   if (o.kind != GeneratorKind::Twist && o.direction == o.along) {
     throw UsageError("direction " + to_string(o.direction) + " equals the distance axis " +
                      to_string(o.along) + " (expected a direction across the cloth)");
@@ -106,13 +117,38 @@ mesh::Motion generate(const mesh::TriMesh& rest, const GenerateOptions& o) {
     auto frame = frame_points(m.X, f);
     frame = rest.V;
     switch (o.kind) {
-      case GeneratorKind::Wave:
+      case GeneratorKind::Wave: {
+        // A bending wave: every material line along `along` keeps its length. Its tangent turns
+        // by θ(d) = atan(∂u/∂d) of the lateral field u = A (d/L) sin(2π(t/T − d/λ) + φ), and the
+        // shape is integrated along arc length from the pinned edge:
+        //   along(d) = ∫₀ᵈ cos θ,  direction(d) = ∫₀ᵈ sin θ   (composite Simpson, exact table).
+        const auto angle = [&](double d) {
+          const double psi = two_pi * (t / o.period - d / wavelength) + o.phase;
+          const double slope =
+              amp * (std::sin(psi) / length - (d / length) * (two_pi / wavelength) * std::cos(psi));
+          return std::atan(slope);
+        };
+        const auto simpson = [&](double d0, double d1) {
+          const double t0 = angle(d0), tm = angle(0.5 * (d0 + d1)), t1 = angle(d1);
+          const double w = (d1 - d0) / 6;
+          return Vec2(w * (std::cos(t0) + 4 * std::cos(tm) + std::cos(t1)),
+                      w * (std::sin(t0) + 4 * std::sin(tm) + std::sin(t1)));
+        };
+        std::vector<Vec2> table(static_cast<std::size_t>(kWaveIntervals) + 1, Vec2::Zero());
+        const double h = length / kWaveIntervals;
+        for (int k = 0; k < kWaveIntervals; ++k) {
+          table[static_cast<std::size_t>(k) + 1] =
+              table[static_cast<std::size_t>(k)] + simpson(k * h, (k + 1) * h);
+        }
         for (Index v = 0; v < n; ++v) {
-          const double dist = rest.V(ia, v) - cmin;
-          frame(id, v) += amp * (dist / length) *
-                          std::sin(two_pi * (t / o.period - dist / wavelength) + o.phase);
+          const double dist = std::clamp(rest.V(ia, v) - cmin, 0.0, length);
+          const int k = std::min(kWaveIntervals - 1, static_cast<int>(dist / h));
+          const Vec2 at = table[static_cast<std::size_t>(k)] + simpson(k * h, dist);
+          frame(ia, v) += at(0) - dist;
+          frame(id, v) += at(1);
         }
         break;
+      }
       case GeneratorKind::Sway: {
         const double theta = amp * std::sin(two_pi * t / o.period + o.phase);
         const double c = std::cos(theta), s = std::sin(theta);

@@ -24,6 +24,12 @@ MotionMeasures measure_motion(const mesh::Motion& motion,
       out.max_strain = st.max;
       out.mean_strain = st.mean;
       out.p99_strain = st.p99;
+      for (Index j = 0; j < motion.X.cols(); ++j) {
+        const Eigen::VectorXd ratio =
+            mesh::edge_lengths(frame_points(motion.X, j), topo.edges).cwiseQuotient(rest);
+        out.max_stretch = std::max(out.max_stretch, ratio.maxCoeff() - 1);
+        out.max_compression = std::max(out.max_compression, 1 - ratio.minCoeff());
+      }
     }
   }
   double lowest = std::numeric_limits<double>::infinity();

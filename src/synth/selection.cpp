@@ -66,6 +66,15 @@ void check_selection(const SelectionSpec& spec, Index component_count) {
       }
     }
   }
+  for (const auto* list : {&spec.solo, &spec.mute}) {
+    for (int c : *list) {
+      if (c < 0 || c >= component_count) {
+        throw UsageError(std::string(list == &spec.solo ? "solo" : "mute") + ": component " +
+                         std::to_string(c) + " does not exist (expected 0 … " +
+                         std::to_string(component_count - 1) + ")");
+      }
+    }
+  }
 }
 
 Eigen::VectorXd select_top(const Eigen::Ref<const Eigen::VectorXd>& scores, double p) {
@@ -115,7 +124,10 @@ Eigen::MatrixXd select_per_interval(const Eigen::Ref<const Eigen::MatrixXd>& s, 
   return q;
 }
 
-Eigen::MatrixXd select(const Eigen::Ref<const Eigen::MatrixXd>& s, const SelectionSpec& spec) {
+namespace {
+
+Eigen::MatrixXd select_by_mode(const Eigen::Ref<const Eigen::MatrixXd>& s,
+                               const SelectionSpec& spec) {
   switch (spec.mode) {
     case SelectionMode::All:
       return Eigen::MatrixXd::Ones(s.rows(), s.cols());
@@ -131,6 +143,21 @@ Eigen::MatrixXd select(const Eigen::Ref<const Eigen::MatrixXd>& s, const Selecti
       return select_per_interval(s, spec.p, spec.measure, spec.split);
   }
   return Eigen::MatrixXd::Ones(s.rows(), s.cols());
+}
+
+}  // namespace
+
+Eigen::MatrixXd select(const Eigen::Ref<const Eigen::MatrixXd>& s, const SelectionSpec& spec) {
+  Eigen::MatrixXd q = select_by_mode(s, spec);
+  if (!spec.solo.empty()) {
+    for (Index i = 0; i < q.rows(); ++i) {
+      if (std::find(spec.solo.begin(), spec.solo.end(), static_cast<int>(i)) == spec.solo.end())
+        q.row(i).setZero();
+    }
+  }
+  for (int c : spec.mute)
+    if (c >= 0 && c < q.rows()) q.row(c).setZero();
+  return q;
 }
 
 double constraint_p(const SelectionSpec& spec) {

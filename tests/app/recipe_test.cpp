@@ -203,5 +203,62 @@ TEST_F(RecipeTest, MotionCacheIsReused) {
   EXPECT_EQ(cache.size(), 2u);
 }
 
+TEST_F(RecipeTest, DecompositionCacheDecomposesOnce) {
+  const Recipe a = load_recipe(write("recipe.toml", recipe("alpha = 0.5")));
+  const Recipe b = load_recipe(write("recipe.toml", recipe("alpha = 0.8\nconstrain = false")));
+  const Recipe c = load_recipe(write("recipe.toml", recipe("alpha = 0.5", "",
+                                                           "generate = { "
+                                                           "kind = \"wave\", amplitude = 0.1 }")));
+  MotionCache motions;
+  DecompositionCache cache;
+  const RunOptions options{.cache = &motions, .decompositions = &cache, .write_outputs = false};
+  const RecipeResult ra = run_recipe(a, options);
+  const RecipeResult rb = run_recipe(b, options);
+  EXPECT_EQ(cache.size(), 1u);
+  EXPECT_EQ(cache.hits(), 1u);
+  EXPECT_EQ(ra.decomposition.get(), rb.decomposition.get());
+  // The cached decomposition gives what a fresh one gives.
+  const RecipeResult fresh = run_recipe(b, {.write_outputs = false});
+  EXPECT_EQ(fresh.synthesis.motions[0].X, rb.synthesis.motions[0].X);
+  // Other motions (or options) decompose anew.
+  const RecipeResult rc = run_recipe(c, options);
+  EXPECT_EQ(cache.size(), 2u);
+  EXPECT_NE(rc.decomposition.get(), ra.decomposition.get());
+  Recipe seeded = a;
+  seeded.decompose.ica.seed = 9;
+  run_recipe(seeded, options);
+  EXPECT_EQ(cache.size(), 3u);
+}
+
+TEST_F(RecipeTest, SceneSkipDropsTheWarmUp) {
+  write("tiny.toml", R"(
+name = "tiny"
+fps = 24
+frames = 8
+[cloth]
+grid = { width = 1.0, height = 0.6, resolution = 5, plane = "XY", origin = [0.0, 1.0, 0.0] }
+[[pin]]
+side = "left"
+)");
+  const auto scene_recipe = [&](const std::string& extra) {
+    return load_recipe(write("recipe.toml", "[[motions]]\nname = \"sim\"\nscene = \"tiny.toml\"\n" +
+                                                extra +
+                                                "\n[[motions]]\nname = \"art\"\ngenerate = "
+                                                "{ kind = \"sway\" }\n[[edits]]\ntarget = "
+                                                "\"sim\"\nsource = \"art\"\n"));
+  };
+  const auto full = resolve_motions(scene_recipe("frames = 11"));
+  const auto skipped = resolve_motions(scene_recipe("skip = 3"));
+  ASSERT_EQ(full[0].frame_count(), 11);
+  ASSERT_EQ(skipped[0].frame_count(), 8);
+  EXPECT_EQ(skipped[0].start_frame, full[0].start_frame + 3);
+  EXPECT_LE((skipped[0].X - full[0].X.rightCols(8)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(skipped[0].mesh.V, full[0].mesh.V);  // the rest pose stays the scene's
+  EXPECT_EQ(skipped[1].frame_count(), 8);        // generated on it: its length
+  const Recipe r = scene_recipe("skip = 3");
+  EXPECT_NE(format_recipe(r, dir_.string()).find("skip = 3"), std::string::npos);
+  expect_input_error([&] { scene_recipe("skip = -1"); }, "skip");
+}
+
 }  // namespace
 }  // namespace clothmix::app

@@ -31,7 +31,12 @@ DemoReport sample_report() {
   res.title = "Figure 5 | flutter + wave";
   res.recipe = "examples/demo/fig5.toml";
   res.target = "flag";
-  res.measures = {.max_strain = 0.05, .mean_strain = 0.006, .p99_strain = 0.02, .min_height = 0.2};
+  res.measures = {.max_strain = 0.05,
+                  .mean_strain = 0.006,
+                  .p99_strain = 0.02,
+                  .min_height = 0.2,
+                  .max_stretch = 0.03,
+                  .max_compression = 0.05};
   res.differences = {
       {.motion = "flag", .rms_mm = 12.25, .frames = 48},
       {.motion = "wave", .rms_mm = std::numeric_limits<double>::quiet_NaN(), .frames = 0}};
@@ -70,6 +75,8 @@ TEST(ReportJson, CarriesTheNumbersInSiUnits) {
   const auto& res = j["results"][0];
   EXPECT_EQ(res["id"], "fig5");
   EXPECT_DOUBLE_EQ(res["measures"]["min_height_m"].get<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(res["measures"]["max_stretch"].get<double>(), 0.03);
+  EXPECT_DOUBLE_EQ(res["measures"]["max_compression"].get<double>(), 0.05);
   EXPECT_DOUBLE_EQ(res["differences"][0]["rms_mm"].get<double>(), 12.25);
   EXPECT_TRUE(res["differences"][1]["rms_mm"].is_null());  // NaN is not JSON
   EXPECT_DOUBLE_EQ(res["selections"][0]["mean"].get<double>(), 3.0);
@@ -84,8 +91,9 @@ TEST(ReportMarkdown, TablesUsePercentAndMillimetres) {
   EXPECT_NE(md.find("`clothmix demo --quick -o out`"), std::string::npos);
   EXPECT_NE(md.find("| flag | scenes/flag.toml | 256 | 48 | 24 | 3.12 | 0.40 | 250.0 |"),
             std::string::npos);
-  // The result row: strain in %, height in mm, differences per input, selection summary.
-  EXPECT_NE(md.find("| [fig5](#fig5) | 5.00 | 0.60 | 200.0 | flag 12.2; wave – | "
+  // The result row: strain, stretch and compression in %, height in mm, differences per input,
+  // selection summary.
+  EXPECT_NE(md.find("| [fig5](#fig5) | 5.00 | 3.00 | 5.00 | 0.60 | 200.0 | flag 12.2; wave – | "
                     "per_frame p = 0.7: 3.0 of 10 (min 2, max 4) |"),
             std::string::npos)
       << md;

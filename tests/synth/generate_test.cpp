@@ -54,14 +54,44 @@ TEST(Generate, WaveAmplitudeAndDirection) {
   const mesh::Motion m = generate(
       flag(),
       {.kind = GeneratorKind::Wave, .amplitude = 0.2, .period = 1.0, .frames = 24, .fps = 24});
-  // Only z moves; the free edge reaches the amplitude (sin peaks within a period).
+  // y never moves, x only draws in (the bending wave keeps arc length); the free edge reaches
+  // about the amplitude (a little less: the lateral offset is ∫ sin θ, not u).
   double peak = 0;
   for (Index f = 0; f < 24; ++f) {
     const auto p = frame_points(m.X, f);
-    EXPECT_LE((p.topRows(2) - m.mesh.V.topRows(2)).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LE((p.row(1) - m.mesh.V.row(1)).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LE((p.row(0) - m.mesh.V.row(0)).maxCoeff(), 1e-12);
     peak = std::max(peak, std::abs(p(2, 8)));
   }
-  EXPECT_NEAR(peak, 0.2, 0.01);
+  EXPECT_GT(peak, 0.85 * 0.2);
+  EXPECT_LE(peak, 0.2 + 1e-9);
+}
+
+TEST(Generate, WaveIsIsometric) {
+  // A fine flag: edges are short chords of the bent lines, so the strain is tiny; the former
+  // displacement-only wave stretched the same cloth by ~10 %.
+  const mesh::TriMesh rest = mesh::make_grid({.nx = 41,
+                                              .ny = 5,
+                                              .width = 2.0,
+                                              .height = 1.0,
+                                              .plane = mesh::GridPlane::XY,
+                                              .origin = Vec3(0, 2, 0)});
+  const mesh::Motion m = generate(
+      rest, {.kind = GeneratorKind::Wave, .amplitude = 0.15, .period = 1.25, .frames = 30});
+  const mesh::Topology topo = mesh::build_topology(rest.F, rest.vertex_count());
+  const Eigen::VectorXd l0 = mesh::edge_lengths(rest.V, topo.edges);
+  EXPECT_LE(mesh::animation_strain(m.X, topo.edges, l0).max, 2e-3);
+  // The along-line distance of the free edge from the pinned edge, measured on the curve, is L.
+  for (Index f = 0; f < m.X.cols(); ++f) {
+    const auto p = frame_points(m.X, f);
+    double arc = 0;
+    for (int col = 1; col < 41; ++col) arc += (p.col(col) - p.col(col - 1)).norm();
+    EXPECT_NEAR(arc, 2.0, 2e-3) << "frame " << f;
+  }
+}
+
+TEST(Generate, TwistAmplitudeIsBounded) {
+  EXPECT_THROW(generate(flag(), {.kind = GeneratorKind::Twist, .amplitude = 4.0}), UsageError);
 }
 
 TEST(Generate, SwayIsRigid) {

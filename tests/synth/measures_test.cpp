@@ -31,10 +31,23 @@ TEST(Measures, StretchAndRmsInMillimetres) {
   a.X.col(2) *= 1.1;            // the last frame scaled by 10 %
   const MotionMeasures m = measure_motion(a, {&a, &b});
   EXPECT_NEAR(m.max_strain, 0.1, 1e-12);
+  EXPECT_NEAR(m.max_stretch, 0.1, 1e-12);
+  EXPECT_EQ(m.max_compression, 0);
   ASSERT_EQ(m.rms_to_inputs_mm.size(), 2u);
   EXPECT_EQ(m.rms_to_inputs_frames[1], 3);
   EXPECT_EQ(m.rms_to_inputs_mm[0], 0);
   EXPECT_GT(m.rms_to_inputs_mm[1], 0);
+}
+
+TEST(Measures, StretchAndCompressionApart) {
+  const mesh::TriMesh rest = mesh::make_grid({.nx = 3, .ny = 3});
+  mesh::Motion m = still(rest, 3);
+  m.X.col(1) *= 0.8;   // frame 1 shrunk by 20 %
+  m.X.col(2) *= 1.05;  // frame 2 stretched by 5 %
+  const MotionMeasures r = measure_motion(m);
+  EXPECT_NEAR(r.max_strain, 0.2, 1e-12);
+  EXPECT_NEAR(r.max_compression, 0.2, 1e-12);
+  EXPECT_NEAR(r.max_stretch, 0.05, 1e-12);
 }
 
 }  // namespace

@@ -27,7 +27,7 @@ namespace clothmix::app {
 struct MotionSpec {
   enum class Kind {
     Cache,      ///< `cache = "flag.pc2"` (+ optional `mesh = "flag.obj"`, `fps`)
-    Scene,      ///< `scene = "../scenes/flag.toml"` (+ optional `frames`, `resolution`)
+    Scene,      ///< `scene = "../scenes/flag.toml"` (+ optional `frames`, `resolution`, `skip`)
     Generator,  ///< `generate = { kind = "wave", ... }` on the mesh of motion `mesh_of`
   };
   std::string name;  ///< the key other entries use (unique in the recipe)
@@ -37,7 +37,12 @@ struct MotionSpec {
   std::optional<double> fps;  ///< Cache: frame-rate override
   std::string scene;          ///< Scene: scene file, resolved
   std::optional<int> frames;  ///< Scene: frame-count override; Generator: see generate
-  std::optional<int> resolution;     ///< Scene: grid-resolution override (vertices per side)
+  std::optional<int> resolution;  ///< Scene: grid-resolution override (vertices per side)
+  /// Scene: warm-up frames simulated first and dropped (`skip`, default 0): a simulation from
+  /// rest starts with a transient (the cloth falls and the wind catches it) whose large, one-off
+  /// velocities would otherwise dominate the velocity-domain ICA and its mean. The motion then has
+  /// `frames` frames (or the scene's count) starting at simulated frame `skip` (its start_frame).
+  int skip = 0;
   synth::GenerateOptions generate;   ///< Generator: options (frames/fps default to mesh_of's)
   std::string generate_mesh;         ///< Generator: an OBJ rest mesh instead of mesh_of (resolved)
   bool generate_frames_set = false;  ///< Generator: `frames` given explicitly
@@ -111,10 +116,30 @@ class MotionCache {
   std::map<std::string, std::shared_ptr<const mesh::Motion>> motions_;
 };
 
+/// Decompositions already computed, shared across recipes so that the demo decomposes each set of
+/// motions once. Keyed by the motions' sources (as MotionCache), their names and every
+/// decomposition option that changes the result (domain, components, variance, seed, …).
+class DecompositionCache {
+ public:
+  /// The cached decomposition for `key`, or nullptr.
+  std::shared_ptr<const synth::Decomposition> find(const std::string& key) const;
+  void insert(const std::string& key, std::shared_ptr<const synth::Decomposition> decomposition);
+  std::size_t size() const { return decompositions_.size(); }
+  /// How many find() calls returned a cached decomposition.
+  std::size_t hits() const { return hits_; }
+
+ private:
+  std::map<std::string, std::shared_ptr<const synth::Decomposition>> decompositions_;
+  mutable std::size_t hits_ = 0;
+};
+
 struct RunOptions {
   ProgressCallback progress;     ///< stages "load", "simulate", "decompose", "edit", "write"
   MotionCache* cache = nullptr;  ///< reuse / fill resolved motions (not owned; may be null)
-  bool write_outputs = true;     ///< write the recipe's [[outputs]]
+  /// Reuse / fill decompositions (not owned; may be null). Only used together with `cache`
+  /// (the key names the motions by their MotionCache keys).
+  DecompositionCache* decompositions = nullptr;
+  bool write_outputs = true;  ///< write the recipe's [[outputs]]
   /// Also write the first output (or the first edit's target) here; empty = none. Format by
   /// extension. Used by `clothmix blend -o`.
   std::string output;

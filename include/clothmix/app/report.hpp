@@ -9,10 +9,12 @@ namespace clothmix::app {
 
 /// Geometric measures of one motion (METHOD.md §5), as synth::measure_motion computes them.
 struct ReportMeasures {
-  double max_strain = 0;   ///< largest edge strain |l − l0| / l0 over all edges and frames
-  double mean_strain = 0;  ///< mean edge strain
-  double p99_strain = 0;   ///< 99th-percentile edge strain
-  double min_height = 0;   ///< lowest vertex height above the ground over all frames, metres
+  double max_strain = 0;       ///< largest edge strain |l − l0| / l0 over all edges and frames
+  double mean_strain = 0;      ///< mean edge strain
+  double p99_strain = 0;       ///< 99th-percentile edge strain
+  double min_height = 0;       ///< lowest vertex height above the ground over all frames, metres
+  double max_stretch = 0;      ///< largest l / l0 − 1 (stretch only; fig. 6's over-stretch)
+  double max_compression = 0;  ///< largest 1 − l / l0 (compression: cloth buckles instead)
 };
 
 /// One input motion of the demo (a simulation or a generated designer motion).

@@ -2,7 +2,8 @@
 // Procedural "designer" motions over a rest pose, the artificial motions the paper mixes with a
 // simulation (METHOD.md §1, §4). For a flag pinned along one edge the displacement is zero on the
 // pinned edge and grows with the distance d from it (measured along `along`), so the pinned
-// vertices stay put.
+// vertices stay put. The motions are (nearly) isometric, as cloth is: the wave bends the cloth
+// without stretching it, the sway is rigid, and the twist's stretch is bounded (see Twist).
 #include <string>
 
 #include "clothmix/mesh/motion.hpp"
@@ -10,11 +11,18 @@
 namespace clothmix::synth {
 
 enum class GeneratorKind {
-  Wave,  ///< travelling wave: u = A w(d) sin(2π (t/T − d/λ)) along `direction`
+  /// Travelling bending wave. The lateral field u(d) = A (d/L) sin(2π (t/T − d/λ) + φ) gives the
+  /// tangent angle θ(d) = atan(∂u/∂d) of each material line along `along`, and the shape is
+  /// integrated along arc length from the pinned edge (along(d) = ∫₀ᵈ cos θ, direction(d) =
+  /// ∫₀ᵈ sin θ): lines keep their length (edge strain only from the mesh's chords, ~(κh)²/24),
+  /// the lateral displacement is ≈ u for small slopes, and the free edge is drawn in as it bends.
+  Wave,
   Sway,  ///< rigid rotation about the pinned edge line by θ(t) = A sin(2π t/T) (radians), the
          ///< edge line being the pinned edge's centre along the axis ⊥ to `along` and `direction`
-  Twist,  ///< rotation about the axis through the pinned edge's centre along `along`:
-          ///< θ(d, t) = A (d / L) sin(2π t/T) (radians)
+  /// Rotation about the axis through the pinned edge's centre along `along`:
+  /// θ(d, t) = A (d / L) sin(2π t/T) (radians). Not isometric: a line at distance r from the axis
+  /// stretches by √(1 + (r A / L)²) − 1 at the peak (|A| ≤ π is enforced).
+  Twist,
 };
 
 enum class Axis { X, Y, Z };
@@ -41,8 +49,8 @@ struct GenerateOptions {
   std::string name = "designer";  ///< Motion::name of the result
 };
 
-/// Throws UsageError for a non-positive period/fps/frames, a non-finite amplitude, or a direction
-/// equal to `along` for Wave / Sway.
+/// Throws UsageError for a non-positive period/fps/frames, a non-finite amplitude, a direction
+/// equal to `along` for Wave / Sway, or a Twist amplitude beyond π.
 void check_generate(const GenerateOptions& options);
 
 /// A motion of `rest` (its V at t = 0 displaced; mesh copied into the result), 3N × F.

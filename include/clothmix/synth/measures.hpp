@@ -12,7 +12,12 @@ struct MotionMeasures {
   double max_strain = 0;   ///< largest |l − l0| / l0 over all edges and frames (l0: mesh.V)
   double mean_strain = 0;  ///< mean over edges and frames
   double p99_strain = 0;   ///< 99th percentile
-  double min_height = 0;   ///< lowest y over all vertices and frames, minus ground_height
+  /// Largest stretch max(l / l0 − 1, 0) over all edges and frames: the over-stretch of fig. 6.
+  /// Cloth resists stretch; it does not resist compression (it buckles), so stretch is the
+  /// measure of physical implausibility and compression is reported apart.
+  double max_stretch = 0;
+  double max_compression = 0;  ///< largest max(1 − l / l0, 0) over all edges and frames
+  double min_height = 0;       ///< lowest y over all vertices and frames, minus ground_height
   /// RMS per-vertex distance to each reference, millimetres, over the common leading frames
   /// (rms_to_inputs_frames); NaN when there is none.
   std::vector<double> rms_to_inputs_mm;

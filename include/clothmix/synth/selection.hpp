@@ -45,9 +45,16 @@ struct SelectionSpec {
   /// be shorter); 0 = the whole range is one interval (METHOD.md §4.4 Decision).
   Index split = 0;
   std::vector<int> components;  ///< for Components: 0-based component indices
+  /// Solo, on top of any mode: when non-empty, components not listed are never mixed (their rows
+  /// of q are 0). 0-based indices.
+  std::vector<int> solo;
+  /// Mute, on top of any mode (and of solo): the listed components are never mixed (rows of q
+  /// are 0). 0-based indices.
+  std::vector<int> mute;
 };
 
-/// Throws UsageError when p is not in (0, 1], split < 0, or a component index is not in [0, a).
+/// Throws UsageError when p is not in (0, 1], split < 0, or a component index (components, solo,
+/// mute) is not in [0, a).
 void check_selection(const SelectionSpec& spec, Index component_count);
 
 /// The n largest |s_i| of one column such that L_n > p · L_Max (eqs. 6–8): returns a 0/1 vector
@@ -66,7 +73,8 @@ Eigen::MatrixXd select_per_interval(const Eigen::Ref<const Eigen::MatrixXd>& s, 
                                     IntervalMeasure measure, Index split = 0);
 
 /// q (a × n) for `spec` over the ranked columns `s` (a × n, already the frames chosen by rank_on).
-/// All → ones; Components → ones on the listed rows; PerFrame / PerInterval as above.
+/// All → ones; Components → ones on the listed rows; PerFrame / PerInterval as above; then the
+/// rows outside a non-empty `solo` and the rows in `mute` are set to 0.
 Eigen::MatrixXd select(const Eigen::Ref<const Eigen::MatrixXd>& s, const SelectionSpec& spec);
 
 /// The p that enters the constraint α + p β = 1 (14): spec.p for PerFrame / PerInterval, 1 for

@@ -90,13 +90,16 @@ function(difference var id motion)
   message(FATAL_ERROR "result ${id} has no difference to '${motion}'")
 endfunction()
 
-# Figure 6: both strains are reported. The paper's claim that the unconstrained mix stretches
-# more is NOT reproduced by the shipped demo yet (issue 5 note), so it is reported by the demo's
-# findings rather than asserted here; the values must exist and be finite strains.
-result_number(c fig6_constrained measures max_strain)
-result_number(u fig6_unconstrained measures max_strain)
+# Figure 6 (the paper's point): without α + pβ = 1 the mix over-stretches, so its largest stretch
+# (l / l0 − 1; compression is buckling, not over-stretch) exceeds the constrained mix's.
+result_number(c fig6_constrained measures max_stretch)
+result_number(u fig6_unconstrained measures max_stretch)
 if(NOT c GREATER_EQUAL 0 OR NOT u GREATER_EQUAL 0)
-  message(FATAL_ERROR "fig6: strains missing or negative: ${c}, ${u}")
+  message(FATAL_ERROR "fig6: stretches missing or negative: ${c}, ${u}")
+endif()
+if(NOT c LESS u)
+  message(FATAL_ERROR "fig6: the constrained mix stretches by ${c}, not less than the "
+                      "unconstrained one (${u})")
 endif()
 
 # Identity (α = 1, β = 0) reproduces the flag; fig. 5 really changed it.
@@ -124,5 +127,5 @@ string(JSON h GET "${json}" inputs 0 measures min_height_m)
 if(NOT h GREATER 0)
   message(FATAL_ERROR "first input's lowest point ${h} m is not above the ground")
 endif()
-message(STATUS "demo --quick: ${n_results} results, ${n_plots} plots; fig6 strain ${c} < ${u}; "
+message(STATUS "demo --quick: ${n_results} results, ${n_plots} plots; fig6 stretch ${c} < ${u}; "
                "identity ${id_flag} mm")
