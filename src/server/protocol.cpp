@@ -172,14 +172,24 @@ ViewParams apply_params_json(const std::string& body, const ViewParams& current,
     } else if (key == "source_frames") {
       if (e.sources.empty()) bad(key, "the edit has no source");
       e.sources[0].frames = range_of(v, key);
+    } else if (key == "sources_frames") {
+      if (!v.is_array() || v.size() != e.sources.size()) {
+        bad(key, "expected one [begin, end] per source (" + std::to_string(e.sources.size()) + ")");
+      }
+      for (std::size_t k = 0; k < e.sources.size(); ++k) {
+        e.sources[k].frames = range_of(v[k], key + "[" + std::to_string(k) + "]");
+      }
+    } else if (key == "edit") {
+      // Chooses the edit (edit_index_json); nothing to change in it.
     } else if (key == "solo") {
       p.solo = components_of(v, key, component_count);
     } else if (key == "mute") {
       p.mute = components_of(v, key, component_count);
     } else {
       bad(key,
-          "unknown parameter (expected mode, alpha, beta, constraint, p, selection, measure, "
-          "rank_on, split, mapping, target_frames, source_frames, solo or mute)");
+          "unknown parameter (expected edit, mode, alpha, beta, constraint, p, selection, "
+          "measure, rank_on, split, mapping, target_frames, source_frames, sources_frames, solo "
+          "or mute)");
     }
   }
   // With the constraint on, α decides and β follows from α + pβ = 1 (METHOD.md (14)); the page
@@ -189,25 +199,35 @@ ViewParams apply_params_json(const std::string& body, const ViewParams& current,
   return p;
 }
 
+std::optional<std::size_t> edit_index_json(const std::string& body, std::size_t edit_count) {
+  json j;
+  try {
+    j = json::parse(body);
+  } catch (const json::exception& e) {
+    throw BadRequest(std::string("body is not JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw BadRequest("body: expected a JSON object of parameters");
+  if (!j.contains("edit")) return std::nullopt;
+  const Index k = integer_of(j["edit"], "edit");
+  if (k < 0 || static_cast<std::size_t>(k) >= edit_count) {
+    bad("edit", "edit " + std::to_string(k) + " is not in [0, " + std::to_string(edit_count) + ")");
+  }
+  return static_cast<std::size_t>(k);
+}
+
 synth::EditSpec effective_edit(const ViewParams& params, std::int64_t component_count) {
   synth::EditSpec e = params.edit;
-  if (!params.solo.empty()) {
-    e.selection.mode = synth::SelectionMode::Components;
-    e.selection.components = params.solo;
-  } else if (!params.mute.empty()) {
-    if (params.edit.selection.mode != synth::SelectionMode::All) {
-      throw BadRequest(
-          "mute: works with selection 'all' (a threshold already chooses the "
-          "components per frame or interval); use solo, or selection 'all'");
-    }
-    e.selection.mode = synth::SelectionMode::Components;
-    e.selection.components.clear();
-    for (int i = 0; i < component_count; ++i) {
-      if (!std::binary_search(params.mute.begin(), params.mute.end(), i)) {
-        e.selection.components.push_back(i);
+  for (const auto* list : {&params.solo, &params.mute}) {
+    for (int c : *list) {
+      if (c < 0 || c >= component_count) {
+        bad(list == &params.solo ? "solo" : "mute", "component " + std::to_string(c) +
+                                                        " is not in [0, " +
+                                                        std::to_string(component_count) + ")");
       }
     }
   }
+  e.selection.solo = params.solo;
+  e.selection.mute = params.mute;
   return e;
 }
 
@@ -226,6 +246,9 @@ std::string params_to_json(const ViewParams& params) {
   j["mapping"] = synth::to_string(e.mapping);
   j["target_frames"] = range_json(e.target_frames);
   j["source_frames"] = e.sources.empty() ? json(nullptr) : range_json(e.sources[0].frames);
+  json sources = json::array();
+  for (const auto& src : e.sources) sources.push_back(range_json(src.frames));
+  j["sources_frames"] = sources;
   j["solo"] = params.solo;
   j["mute"] = params.mute;
   return j.dump();

@@ -109,8 +109,9 @@ ViewServer::ViewServer(ViewBackend& backend, ServerOptions options)
   });
   http.set_payload_max_length(options_.max_body_bytes);
   http.set_keep_alive_max_count(100);
-  http.set_read_timeout(10, 0);
-  http.set_write_timeout(10, 0);
+  const int timeout_ms = std::max(1, options_.io_timeout_ms);
+  http.set_read_timeout(timeout_ms / 1000, (timeout_ms % 1000) * 1000);
+  http.set_write_timeout(timeout_ms / 1000, (timeout_ms % 1000) * 1000);
   http.set_default_headers({{"X-Content-Type-Options", "nosniff"},
                             {"Referrer-Policy", "no-referrer"},
                             {"X-Frame-Options", "DENY"}});

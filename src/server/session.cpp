@@ -1,6 +1,6 @@
 // A mixing session behind `clothmix view` (docs/viewer.md): load + decompose once in the
-// background, re-synthesise edit 0 with a synth::Mixer on every parameter change, save through
-// the code of `clothmix blend`.
+// background, re-synthesise the recipe's edits (app::run_edits) on every parameter change of one
+// of them, save through the code of `clothmix blend`.
 #include "clothmix/server/session.hpp"
 
 #include <algorithm>
@@ -30,20 +30,30 @@ ApiResponse binary_response(std::string body) {
 
 double finite_or_null_guard(double x) { return std::isfinite(x) ? x : -1.0; }
 
-// The page's starting parameters from the recipe's edit 0, ranges resolved against the motions;
-// a recipe selection of chosen components becomes solo.
+// The page's starting parameters from one edit of the recipe, ranges resolved against the
+// motions; a recipe selection of chosen components becomes solo, and solo / mute move out of the
+// selection into ViewParams (effective_edit puts them back).
 ViewParams initial_params(const synth::EditSpec& spec, const synth::Decomposition& d) {
   ViewParams p;
   p.edit = spec;
+  p.solo = spec.selection.solo;
+  p.mute = spec.selection.mute;
+  p.edit.selection.solo.clear();
+  p.edit.selection.mute.clear();
+  const auto sorted = [](std::vector<int> v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+    return v;
+  };
+  p.solo = sorted(p.solo);
+  p.mute = sorted(p.mute);
   const auto frames = [&](int motion) {
     return d.spans.at(static_cast<std::size_t>(motion)).frames;
   };
   p.edit.target_frames = spec.target_frames.resolved(frames(spec.target));
   for (auto& s : p.edit.sources) s.frames = s.frames.resolved(frames(s.motion));
-  if (spec.selection.mode == synth::SelectionMode::Components) {
-    p.solo = spec.selection.components;
-    std::sort(p.solo.begin(), p.solo.end());
-    p.solo.erase(std::unique(p.solo.begin(), p.solo.end()), p.solo.end());
+  if (spec.selection.mode == synth::SelectionMode::Components && p.solo.empty()) {
+    p.solo = sorted(spec.selection.components);
     p.edit.selection.mode = synth::SelectionMode::All;
     p.edit.selection.components.clear();
   }
@@ -135,9 +145,12 @@ synth::SynthesisResult Session::synthesize_edits(const synth::Decomposition& d,
 }
 
 void Session::prepare(std::shared_ptr<const synth::Decomposition> d) {
-  std::vector<synth::EditSpec> edits = recipe_.edits;
-  ViewParams params = initial_params(recipe_.edits.front(), *d);
-  edits.front() = effective_edit(params, d->component_count());
+  std::vector<synth::EditSpec> edits;
+  std::vector<ViewParams> params;
+  for (const synth::EditSpec& e : recipe_.edits) {
+    params.push_back(initial_params(e, *d));
+    edits.push_back(effective_edit(params.back(), d->component_count()));
+  }
   const auto t0 = std::chrono::steady_clock::now();
   synth::SynthesisResult result = synthesize_edits(*d, edits);
   const auto t1 = std::chrono::steady_clock::now();
@@ -150,6 +163,7 @@ void Session::prepare(std::shared_ptr<const synth::Decomposition> d) {
   edits_ = std::move(edits);
   result_ = std::move(result);
   params_ = std::move(params);
+  chosen_ = 0;
   edges_ = topology.edges;
   rest_lengths_ = mesh::edge_lengths(m.V, edges_);
   compute_ms_ = std::chrono::duration<double, std::milli>(t1 - t0).count();
@@ -164,21 +178,28 @@ void Session::require_ready_locked() const {
 }
 
 const Frames& Session::shown_locked() const {
-  const int target = edits_.front().target;
+  const int target = edits_.at(chosen_).target;
   const mesh::Motion* m = result_.find(target);
   return m != nullptr ? m->X : decomposition_->motions[static_cast<std::size_t>(target)].X;
 }
 
-void Session::resynthesize(const ViewParams& params) {
+std::size_t Session::plan_of_edit_locked(std::size_t edit) const {
+  for (std::size_t k = 0; k < result_.plan_edit.size(); ++k) {
+    if (result_.plan_edit[k] == static_cast<int>(edit)) return k;
+  }
+  return result_.plans.size();
+}
+
+void Session::resynthesize(std::size_t index, const ViewParams& params) {
   std::vector<synth::EditSpec> edits = edits_;
-  edits.front() = effective_edit(params, decomposition_->component_count());
+  edits.at(index) = effective_edit(params, decomposition_->component_count());
   const auto t0 = std::chrono::steady_clock::now();
   // Throws (InputError / UsageError naming the key) before anything is replaced.
   synth::SynthesisResult result = synthesize_edits(*decomposition_, edits);
   const auto t1 = std::chrono::steady_clock::now();
   edits_ = std::move(edits);
   result_ = std::move(result);
-  params_ = params;
+  params_.at(index) = params;
   compute_ms_ = std::chrono::duration<double, std::milli>(t1 - t0).count();
   ++version_;
 }
@@ -201,10 +222,11 @@ std::string Session::state_json_locked() const {
       break;
   }
   const synth::Decomposition& d = *decomposition_;
-  const synth::EditSpec& e = edits_.front();
+  const synth::EditSpec& e = edits_.at(chosen_);
   j["status"] = "ready";
   j["recipe"] = fs::path(recipe_.file).filename().string();
   j["edit_count"] = edits_.size();
+  j["edit"] = chosen_;
   j["domain"] = synth::to_string(d.domain);
   json motions = json::array();
   for (int k = 0; k < d.motion_count(); ++k) {
@@ -223,18 +245,30 @@ std::string Session::state_json_locked() const {
                 {"sources", sources}};
   const auto& mesh = d.motions.front().mesh;
   j["mesh"] = {{"vertices", mesh.V.cols()}, {"triangles", mesh.F.cols()}};
-  j["params"] = json::parse(params_to_json(params_));
-  const synth::Weights w =
-      result_.plans.empty() ? synth::resolve_weights(e) : result_.plans.front().weights;
+  j["params"] = json::parse(params_to_json(params_.at(chosen_)));
+  // Every edit: its motions and parameters (the page's edit selector and its state per edit).
+  json edits = json::array();
+  for (std::size_t k = 0; k < edits_.size(); ++k) {
+    json edit_sources = json::array();
+    for (const auto& s : edits_[k].sources) edit_sources.push_back(s.motion);
+    edits.push_back({{"index", k},
+                     {"target", edits_[k].target},
+                     {"sources", edit_sources},
+                     {"params", json::parse(params_to_json(params_[k]))}});
+  }
+  j["edits"] = edits;
+  const std::size_t plan_index = plan_of_edit_locked(chosen_);
+  const synth::EditPlan* plan =
+      plan_index < result_.plans.size() ? &result_.plans[plan_index] : nullptr;
+  const synth::Weights w = plan == nullptr ? synth::resolve_weights(e) : plan->weights;
   j["weights"] = {{"alpha", w.alpha}, {"beta", w.beta}};
 
   // Per component: share of the variance, and the fraction of edited frames that mix it.
   const Index a = d.component_count();
   Eigen::VectorXd selected = Eigen::VectorXd::Zero(a);
-  if (!result_.plans.empty()) {
-    const synth::EditPlan& plan = result_.plans.front();
-    Eigen::MatrixXd q = Eigen::MatrixXd::Zero(a, static_cast<Index>(plan.columns.size()));
-    for (const auto& qk : plan.q) {
+  if (plan != nullptr) {
+    Eigen::MatrixXd q = Eigen::MatrixXd::Zero(a, static_cast<Index>(plan->columns.size()));
+    for (const auto& qk : plan->q) {
       if (qk.rows() == q.rows() && qk.cols() == q.cols()) q = q.cwiseMax(qk);
     }
     if (q.cols() > 0) selected = q.rowwise().mean();
@@ -281,8 +315,11 @@ ApiResponse Session::post(const std::string& resource, const std::string& body) 
   std::lock_guard lock(mutex_);
   if (resource == "params") {
     require_ready_locked();
-    const ViewParams next = apply_params_json(body, params_, decomposition_->component_count());
-    resynthesize(next);
+    const std::size_t index = edit_index_json(body, edits_.size()).value_or(chosen_);
+    const ViewParams next =
+        apply_params_json(body, params_.at(index), decomposition_->component_count());
+    resynthesize(index, next);
+    chosen_ = index;  // only once the change is accepted
     return {200, state_json_locked(), "application/json"};
   }
   if (resource == "save") {
@@ -298,10 +335,21 @@ Frames Session::result_positions() {
   return shown_locked();
 }
 
+std::vector<synth::EditSpec> Session::current_edits() {
+  std::lock_guard lock(mutex_);
+  require_ready_locked();
+  return edits_;
+}
+
 Frames Session::aligned_source_locked(std::size_t source) const {
   const synth::Decomposition& d = *decomposition_;
-  const synth::EditSpec& e = edits_.front();
-  const synth::EditSource& s = e.sources.at(source);
+  const synth::EditSpec& e = edits_.at(chosen_);
+  if (source >= e.sources.size()) {
+    throw BadRequest("source " + std::to_string(source) + ": the edit has " +
+                         std::to_string(e.sources.size()) + " source(s)",
+                     404);
+  }
+  const synth::EditSource& s = e.sources[source];
   const Index target_frames = d.spans[static_cast<std::size_t>(e.target)].frames;
   const synth::FrameRange range = e.target_frames.resolved(target_frames);
   const auto refs = synth::map_frames(d, e.target, range, s, e.mapping);
@@ -314,31 +362,30 @@ Frames Session::aligned_source_locked(std::size_t source) const {
   return out;
 }
 
-ApiResponse Session::frames_locked(const std::string& which) {
-  const synth::EditSpec& e = edits_.front();
-  if (which == "result") return binary_response(encode_frames(shown_locked()));
-  if (which == "target") {
-    return binary_response(
-        encode_frames(decomposition_->motions[static_cast<std::size_t>(e.target)].X));
+Frames Session::view_frames_locked(const std::string& which, const char* resource) const {
+  const synth::EditSpec& e = edits_.at(chosen_);
+  if (which == "result") return shown_locked();
+  if (which == "target") return decomposition_->motions[static_cast<std::size_t>(e.target)].X;
+  if (which == "source") return aligned_source_locked(0);
+  // source/K: source K of the chosen edit (K decimal, at most 4 digits).
+  const std::string prefix = "source/";
+  if (which.rfind(prefix, 0) == 0 && which.size() > prefix.size() &&
+      which.size() <= prefix.size() + 4 &&
+      std::all_of(which.begin() + static_cast<std::ptrdiff_t>(prefix.size()), which.end(),
+                  [](char c) { return c >= '0' && c <= '9'; })) {
+    return aligned_source_locked(std::stoul(which.substr(prefix.size())));
   }
-  if (which == "source") return binary_response(encode_frames(aligned_source_locked(0)));
-  throw BadRequest("frames: unknown motion '" + which + "' (expected result, target or source)",
+  throw BadRequest(std::string(resource) + ": unknown motion '" + which +
+                       "' (expected result, target, source or source/K)",
                    404);
 }
 
+ApiResponse Session::frames_locked(const std::string& which) {
+  return binary_response(encode_frames(view_frames_locked(which, "frames")));
+}
+
 ApiResponse Session::strain_locked(const std::string& which) {
-  const synth::EditSpec& e = edits_.front();
-  Frames X;
-  if (which == "result") {
-    X = shown_locked();
-  } else if (which == "target") {
-    X = decomposition_->motions[static_cast<std::size_t>(e.target)].X;
-  } else if (which == "source") {
-    X = aligned_source_locked(0);
-  } else {
-    throw BadRequest("strain: unknown motion '" + which + "' (expected result, target or source)",
-                     404);
-  }
+  const Frames X = view_frames_locked(which, "strain");
   // Per vertex: the mean strain |l − l0| / l0 of its edges, every frame (rows = frames).
   const Index n = X.rows() / 3;
   Eigen::VectorXd degree = Eigen::VectorXd::Zero(n);
@@ -411,11 +458,11 @@ ApiResponse Session::save_locked(const std::string& body) {
                      409);
   }
 
-  // The saved recipe: the loaded one with edit 0 as shown and one output, the result's cache.
+  // The saved recipe: the loaded one with every edit as shown (all sources, ranges, parameters,
+  // solo / mute) and one output, the result's cache (the chosen edit's target).
   app::Recipe saved = recipe_;
-  const Index a = decomposition_->component_count();
-  saved.edits.front() = effective_edit(params_, a);
-  const int target = saved.edits.front().target;
+  saved.edits = edits_;
+  const int target = saved.edits.at(chosen_).target;
   app::OutputSpec output;
   output.motion = saved.motions.at(static_cast<std::size_t>(target)).name;
   output.path = cache_path.filename().string();  // relative to blend's --output-dir

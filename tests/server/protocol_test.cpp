@@ -127,25 +127,59 @@ TEST(ApplyParams, refuses_bad_values_naming_the_key) {
   expect_bad(R"({"colour":"red"})", "colour: unknown parameter");
 }
 
-TEST(EffectiveEdit, solo_selects_those_components_mute_the_others) {
+TEST(EffectiveEdit, solo_and_mute_go_into_the_selection_on_top_of_its_mode) {
   ViewParams p = base_params();
+  p.edit.selection.mode = synth::SelectionMode::PerFrame;
   p.solo = {1};
-  synth::EditSpec e = effective_edit(p, 4);
-  EXPECT_EQ(e.selection.mode, synth::SelectionMode::Components);
-  EXPECT_EQ(e.selection.components, (std::vector<int>{1}));
-  p.solo.clear();
   p.mute = {0, 2};
-  e = effective_edit(p, 4);
-  EXPECT_EQ(e.selection.components, (std::vector<int>{1, 3}));
-  p.mute.clear();
-  EXPECT_EQ(effective_edit(p, 4).selection.mode, synth::SelectionMode::All);
+  const synth::EditSpec e = effective_edit(p, 4);
+  EXPECT_EQ(e.selection.mode, synth::SelectionMode::PerFrame);  // the threshold stays
+  EXPECT_EQ(e.selection.solo, (std::vector<int>{1}));
+  EXPECT_EQ(e.selection.mute, (std::vector<int>{0, 2}));
+  p.mute = {4};
+  EXPECT_THROW(effective_edit(p, 4), BadRequest);
 }
 
-TEST(EffectiveEdit, mute_with_a_threshold_selection_is_a_bad_request) {
-  ViewParams p = base_params();
-  p.mute = {0};
-  p.edit.selection.mode = synth::SelectionMode::PerFrame;
-  EXPECT_THROW(effective_edit(p, 4), BadRequest);
+TEST(EffectiveEdit, solo_and_mute_zero_the_rows_of_a_threshold_selection) {
+  // Per-frame selection of 4 components over 3 frames; mute 0 and solo {0, 2} leave only
+  // component 2 where the threshold chose it.
+  Eigen::MatrixXd s(4, 3);
+  s << 5, 0.1, 3,   //
+      0.1, 4, 0.1,  //
+      3, 3, 5,      //
+      0.1, 0.1, 0.1;
+  synth::SelectionSpec spec;
+  spec.mode = synth::SelectionMode::PerFrame;
+  spec.p = 0.5;
+  const Eigen::MatrixXd plain = synth::select(s, spec);
+  spec.mute = {0};
+  const Eigen::MatrixXd muted = synth::select(s, spec);
+  EXPECT_EQ(muted.row(0).sum(), 0);
+  EXPECT_EQ(muted.bottomRows(3), plain.bottomRows(3));
+  spec.solo = {0, 2};
+  const Eigen::MatrixXd solo = synth::select(s, spec);
+  EXPECT_EQ(solo.row(0).sum() + solo.row(1).sum() + solo.row(3).sum(), 0);
+  EXPECT_EQ(solo.row(2), plain.row(2));
+  EXPECT_GT(plain.row(2).sum(), 0);
+}
+
+TEST(EditIndex, reads_the_chosen_edit_and_refuses_others) {
+  EXPECT_EQ(edit_index_json(R"({"alpha":0.2})", 2), std::nullopt);
+  EXPECT_EQ(edit_index_json(R"({"edit":1,"alpha":0.2})", 2), std::optional<std::size_t>(1));
+  EXPECT_THROW(edit_index_json(R"({"edit":2})", 2), BadRequest);
+  EXPECT_THROW(edit_index_json(R"({"edit":-1})", 2), BadRequest);
+  EXPECT_THROW(edit_index_json(R"({"edit":"0"})", 2), BadRequest);
+  EXPECT_THROW(edit_index_json("[]", 2), BadRequest);
+}
+
+TEST(ApplyParams, sets_the_range_of_every_source) {
+  ViewParams two = base_params();
+  two.edit.sources.push_back(synth::EditSource{.motion = 2, .frames = {0, 10}});
+  const ViewParams p = apply_params_json(R"({"sources_frames":[[1,5],[3,9]]})", two, 3);
+  EXPECT_EQ(p.edit.sources[0].frames.begin, 1);
+  EXPECT_EQ(p.edit.sources[1].frames.end, 9);
+  EXPECT_THROW(apply_params_json(R"({"sources_frames":[[1,5]]})", two, 3), BadRequest);
+  EXPECT_THROW(apply_params_json(R"({"sources_frames":[[1,5],[9,3]]})", two, 3), BadRequest);
 }
 
 TEST(ParamsJson, round_trips_through_apply_params_json) {
@@ -155,7 +189,7 @@ TEST(ParamsJson, round_trips_through_apply_params_json) {
   p.edit.beta = 0.3;
   p.edit.selection.mode = synth::SelectionMode::PerFrame;
   p.edit.selection.p = 0.85;
-  p.mute = {};
+  p.mute = {1};
   p.solo = {2};
   const ViewParams q = apply_params_json(params_to_json(p), base_params(), 3);
   EXPECT_EQ(params_to_json(q), params_to_json(p));

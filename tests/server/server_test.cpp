@@ -49,6 +49,7 @@ class ServerTest : public ::testing::Test {
     ServerOptions options;
     options.viewer_dir = root_;
     options.max_body_bytes = 1024;
+    options.io_timeout_ms = 300;  // unfinished garbage requests are dropped quickly
     server_ = std::make_unique<ViewServer>(backend_, options);
     port_ = server_->bind();
     thread_ = std::thread([this] { server_->run(); });
@@ -170,12 +171,24 @@ TEST_F(ServerTest, a_foreign_host_header_is_refused_against_dns_rebinding) {
 }
 
 TEST_F(ServerTest, garbage_requests_do_not_stop_the_server) {
-  test::raw_request(port_, "NONSENSE\r\n\r\n");
-  test::raw_request(port_, "GET\r\n\r\n");
-  test::raw_request(port_, std::string(20000, 'A'));
-  test::raw_request(port_, "POST /api/params HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port_) +
-                               "\r\nContent-Type: application/json\r\nContent-Length: -5\r\n\r\n");
-  EXPECT_EQ(test::get(port_, "/api/state").status, 200);
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(port_) + "\r\n";
+  // Each is refused with a 4xx, or its connection is dropped (status 0: no answer, e.g. a request
+  // line that never ends); none reaches the backend, and the server answers the next request.
+  for (const std::string& garbage :
+       {std::string("NONSENSE\r\n\r\n"), std::string("GET\r\n\r\n"), std::string(20000, 'A'),
+        "GET /" + std::string(20000, 'a') + " HTTP/1.1\r\n" + host + "\r\n",
+        "POST /api/params HTTP/1.1\r\n" + host +
+            "Content-Type: application/json\r\nContent-Length: -5\r\n\r\n",
+        "POST /api/params HTTP/1.1\r\n" + host +
+            "Content-Type: application/json\r\nContent-Length: 100\r\n\r\n{\"al",
+        "GET /api/state HTTP/1.1\r\n" + host + "X-Long: " + std::string(100000, 'x') + "\r\n\r\n",
+        "GET /api/state HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port_)}) {
+    const auto r = test::raw_request(port_, garbage);
+    EXPECT_TRUE(r.status == 0 || (r.status >= 400 && r.status < 500))
+        << r.status << " for " << garbage.substr(0, 60);
+    EXPECT_EQ(test::get(port_, "/api/state").status, 200) << garbage.substr(0, 60);
+  }
+  EXPECT_TRUE(backend_.posts.empty());
 }
 
 TEST(ViewServer, refuses_to_bind_without_a_built_page) {

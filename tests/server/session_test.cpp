@@ -40,8 +40,19 @@ std::vector<mesh::Motion> tiny_motions() {
 class SessionTest : public ::testing::Test {
  protected:
   void SetUp() override {
+    synth::EditSpec edit;
+    edit.target = 0;
+    edit.target_frames = {10, 30};
+    edit.sources = {synth::EditSource{.motion = 1, .frames = {10, 30}}};
+    edit.mode = synth::EditMode::Weighted;
+    edit.alpha = 0.5;
+    edit.constrain = true;
+    open(tiny_motions(), {edit});
+  }
+
+  // Writes `motions` as caches, makes the recipe of `edits` on them and starts a session.
+  void open(const std::vector<mesh::Motion>& motions, std::vector<synth::EditSpec> edits) {
     dir_ = test::TempDir("session");
-    const auto motions = tiny_motions();
     recipe_.file = (dir_.path() / "view.toml").string();
     recipe_.base_dir = dir_.path().string();
     for (const auto& m : motions) {
@@ -57,14 +68,7 @@ class SessionTest : public ::testing::Test {
     }
     recipe_.decompose.ica.components = 4;
     recipe_.decompose.ica.seed = 7;
-    synth::EditSpec edit;
-    edit.target = 0;
-    edit.target_frames = {10, 30};
-    edit.sources = {synth::EditSource{.motion = 1, .frames = {10, 30}}};
-    edit.mode = synth::EditMode::Weighted;
-    edit.alpha = 0.5;
-    edit.constrain = true;
-    recipe_.edits = {edit};
+    recipe_.edits = std::move(edits);
     test::write_file(recipe_.file, "# stands for the recipe being viewed\n");
     session_ = std::make_unique<Session>(recipe_);
     session_->start();
@@ -140,6 +144,37 @@ TEST_F(SessionTest, solo_mixes_only_that_component) {
   EXPECT_EQ(s["params"]["selection"], "all");
 }
 
+TEST_F(SessionTest, mute_and_solo_work_on_top_of_a_threshold_selection) {
+  const json plain = json::parse(params(R"({"selection":"per_frame","p":0.6})").body);
+  const Frames unmuted = session_->result_positions();
+  // The component the threshold selects most often.
+  int top = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (plain["components"][i]["selected"] > plain["components"][top]["selected"]) top = i;
+  }
+  ASSERT_GT(plain["components"][top]["selected"].get<double>(), 0.0);
+  const std::string mute = "{\"mute\":[" + std::to_string(top) + "]}";
+  const json muted = json::parse(params(mute).body);
+  EXPECT_EQ(muted["params"]["selection"], "per_frame");
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(muted["components"][i]["selected"],
+              i == top ? json(0.0) : plain["components"][i]["selected"])
+        << i;
+  }
+  EXPECT_GT((session_->result_positions() - unmuted).cwiseAbs().maxCoeff(), 1e-6);
+  // Solo the same component (mute cleared): it alone is mixed, where the threshold chose it.
+  const std::string solo = "{\"mute\":[],\"solo\":[" + std::to_string(top) + "]}";
+  const json soloed = json::parse(params(solo).body);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(soloed["components"][i]["selected"],
+              i == top ? plain["components"][i]["selected"] : json(0.0))
+        << i;
+  }
+  // Neither: back to the plain threshold result, bit for bit.
+  ASSERT_EQ(params(R"({"solo":[]})").status, 200);
+  EXPECT_EQ((session_->result_positions() - unmuted).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST_F(SessionTest, per_frame_selection_reports_the_fraction_of_frames_selected) {
   const json s = json::parse(params(R"({"selection":"per_frame","p":0.6})").body);
   double total = 0;
@@ -206,6 +241,94 @@ TEST_F(SessionTest, save_refuses_unsafe_names_existing_files_and_the_viewed_reci
   ASSERT_EQ(session_->post("save", R"({"name":"again"})").status, 200);
   EXPECT_THROW(session_->post("save", R"({"name":"again"})"), BadRequest);
   EXPECT_EQ(session_->post("save", R"({"name":"again","overwrite":true})").status, 200);
+}
+
+// Three motions and two edits of the first, the second edit with two sources.
+class MultiEditSessionTest : public SessionTest {
+ protected:
+  void SetUp() override {
+    auto motions = tiny_motions();
+    const mesh::TriMesh grid = mesh::make_grid(
+        {.nx = 5, .ny = 5, .width = 1.0, .height = 1.0, .plane = mesh::GridPlane::XY});
+    motions.push_back(synth::generate(grid, {.kind = synth::GeneratorKind::Twist,
+                                             .amplitude = 0.4,
+                                             .period = 1.1,
+                                             .frames = 40,
+                                             .fps = 24,
+                                             .name = "twist"}));
+    synth::EditSpec first;
+    first.target = 0;
+    first.target_frames = {10, 30};
+    first.sources = {synth::EditSource{.motion = 1, .frames = {10, 30}}};
+    first.alpha = 0.5;
+    synth::EditSpec second;
+    second.target = 0;
+    second.target_frames = {0, 12};
+    second.sources = {synth::EditSource{.motion = 1, .frames = {0, 12}},
+                      synth::EditSource{.motion = 2, .frames = {5, 17}, .weight = 2}};
+    second.alpha = 0.7;
+    second.selection.mode = synth::SelectionMode::PerFrame;
+    second.selection.p = 0.8;
+    open(motions, {first, second});
+  }
+};
+
+TEST_F(MultiEditSessionTest, state_lists_every_edit_and_its_sources) {
+  const json s = state();
+  EXPECT_EQ(s["edit_count"], 2);
+  EXPECT_EQ(s["edit"], 0);
+  ASSERT_EQ(s["edits"].size(), 2u);
+  EXPECT_EQ(s["edits"][1]["sources"], json::array({1, 2}));
+  EXPECT_EQ(s["edits"][1]["params"]["sources_frames"], json::array({{0, 12}, {5, 17}}));
+  EXPECT_EQ(s["edits"][1]["params"]["selection"], "per_frame");
+  EXPECT_EQ(s["params"], s["edits"][0]["params"]);
+}
+
+TEST_F(MultiEditSessionTest, changes_go_to_the_chosen_edit_only) {
+  const json s = json::parse(params(R"({"edit":1,"alpha":0.3,"mute":[0]})").body);
+  EXPECT_EQ(s["edit"], 1);
+  EXPECT_EQ(s["params"]["alpha"], 0.3);
+  EXPECT_EQ(s["params"]["mute"], json::array({0}));
+  EXPECT_EQ(s["roles"]["sources"], json::array({1, 2}));
+  EXPECT_EQ(s["edits"][0]["params"]["alpha"], 0.5);
+  EXPECT_EQ(s["edits"][0]["params"]["mute"], json::array());
+  EXPECT_EQ(s["components"][0]["selected"], 0.0);
+  // Without "edit" the chosen edit stays chosen.
+  const json t = json::parse(params(R"({"sources_frames":[[1,13],[20,32]]})").body);
+  EXPECT_EQ(t["edit"], 1);
+  EXPECT_EQ(t["params"]["source_frames"], json::array({1, 13}));
+  EXPECT_EQ(t["edits"][1]["params"]["sources_frames"], json::array({{1, 13}, {20, 32}}));
+  EXPECT_EQ(session_->get("frames/source/1").body.size(), 16u + 4u * 40u * 75u);
+  EXPECT_THROW(session_->get("frames/source/2"), BadRequest);
+  EXPECT_THROW(params(R"({"edit":2})"), BadRequest);
+  EXPECT_THROW(params(R"({"edit":0,"sources_frames":[[1,5],[1,5]]})"), BadRequest);
+  EXPECT_EQ(state()["edit"], 1);  // a refused change chooses nothing
+}
+
+TEST_F(MultiEditSessionTest, saved_recipe_holds_every_edit_and_reproduces_the_result) {
+  ASSERT_EQ(params(R"({"edit":0,"alpha":0.2,"solo":[1,2]})").status, 200);
+  ASSERT_EQ(params(R"({"edit":1,"p":0.7,"mute":[3],"sources_frames":[[2,14],[10,22]]})").status,
+            200);
+  const Frames shown = session_->result_positions();
+  const ApiResponse r = session_->post("save", R"({"name":"both"})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(json::parse(r.body)["max_difference_to_shown"], 0.0);
+  const app::Recipe reread = app::load_recipe((dir_.path() / "both.toml").string());
+  ASSERT_EQ(reread.edits.size(), 2u);
+  EXPECT_EQ(reread.edits[0].selection.solo, (std::vector<int>{1, 2}));
+  EXPECT_EQ(reread.edits[1].selection.mute, (std::vector<int>{3}));
+  EXPECT_EQ(reread.edits[1].selection.mode, synth::SelectionMode::PerFrame);
+  ASSERT_EQ(reread.edits[1].sources.size(), 2u);
+  EXPECT_EQ(reread.edits[1].sources[1].frames.begin, 10);
+  EXPECT_EQ(reread.edits[1].sources[1].frames.end, 22);
+  EXPECT_EQ(reread.edits[1].sources[1].weight, 2.0);
+  EXPECT_EQ(reread.edits[1].selection.p, 0.7);
+  app::RunOptions run;
+  run.write_outputs = false;
+  const app::RecipeResult blended = app::run_recipe(reread, run);
+  const mesh::Motion* result = blended.synthesis.find(0);
+  ASSERT_NE(result, nullptr);
+  EXPECT_EQ((result->X - shown).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(SessionLoading, a_missing_cache_ends_in_an_error_state_with_the_message) {

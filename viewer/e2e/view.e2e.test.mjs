@@ -1,8 +1,9 @@
 // End-to-end: a real `clothmix view` on a small recipe, driven in Debian's headless Chromium by
 // playwright-core. Checks that the page loads without console errors, that the 3D canvas is not
 // blank, that changing α changes the vertex data the page receives, that every control has its
-// visible label as accessible name, and that "Save" writes a recipe that `clothmix blend` turns
-// into exactly the positions the page was shown.
+// visible label as accessible name, that the edit selector, mute under a threshold selection and
+// dragging a second source's range act on the chosen edit, and that "Save" writes the whole state
+// as a recipe that `clothmix blend` turns into exactly the positions the page was shown.
 //
 // Environment: CLOTHMIX (the executable, required), CLOTHMIX_E2E_RECIPE (default small.toml
 // beside this file), CLOTHMIX_VIEWER_DIR (the built page, passed as --viewer-dir when set),
@@ -143,14 +144,38 @@ describe('clothmix view in headless Chromium', () => {
     }
   });
 
-  test('every control is found by its visible label', async () => {
-    for (const label of ['mode', 'α', 'β', 'α + pβ = 1', 'p', 'selection', 'measure', 'frame',
-                         'result', 'target', 'source', 'layout', 'strain colours', 'save as',
-                         'overwrite', 'solo 1', 'mute 1']) {
-      assert.equal(await page.getByLabel(label, {exact: true}).count(), 1, label);
+  test('every control is found by role and its visible label as accessible name', async () => {
+    const controls = [
+      ['combobox', 'edit'], ['combobox', 'mode'], ['slider', 'α'], ['slider', 'β'],
+      ['checkbox', 'α + pβ = 1'], ['slider', 'p'], ['combobox', 'selection'],
+      ['combobox', 'measure'], ['slider', 'frame'], ['checkbox', 'result'], ['checkbox', 'target'],
+      ['checkbox', 'source'], ['combobox', 'layout'], ['checkbox', 'strain colours'],
+      ['textbox', 'save as'], ['checkbox', 'overwrite'], ['checkbox', 'solo 1'],
+      ['checkbox', 'mute 1'], ['checkbox', 'solo 6'], ['checkbox', 'mute 6'],
+    ];
+    for (const [role, name] of controls) {
+      const control = page.getByRole(role, {name, exact: true});
+      assert.equal(await control.count(), 1, `${role} "${name}"`);
+      // The name comes from a <label> on the page that is visible and says exactly that.
+      const label = await control.evaluate((el) => {
+        const l = el.labels && el.labels[0];
+        if (!l) return null;
+        const box = l.getBoundingClientRect();
+        const style = getComputedStyle(l);
+        return {text: l.textContent.trim(), visible: box.width > 0 && box.height > 0 &&
+                style.visibility !== 'hidden' && style.display !== 'none'};
+      });
+      assert.deepEqual(label, {text: name, visible: true}, `${role} "${name}" label`);
     }
-    assert.equal(await page.getByRole('button', {name: 'Save'}).count(), 1);
-    assert.equal(await page.getByRole('button', {name: /^(Play|Pause)$/}).count(), 1);
+    for (const name of ['Save', /^(Play|Pause)$/]) {
+      const button = page.getByRole('button', {name});
+      assert.equal(await button.count(), 1, String(name));
+      assert.ok(await button.isVisible(), String(name));
+    }
+    // The recipe's two edits are offered by name.
+    const options = await page.getByRole('combobox', {name: 'edit'}).locator('option')
+        .allTextContents();
+    assert.deepEqual(options, ['edit 1: flag ← wave', 'edit 2: flag ← wave + sway']);
   });
 
   test('changing α changes the vertex data the page receives', async () => {
@@ -185,26 +210,103 @@ describe('clothmix view in headless Chromium', () => {
     assert.match(r.body.error, /^p: /);
   });
 
+  /** Waits until every change has been answered and the page holds the newest result. */
+  async function settle() {
+    await page.evaluate(() => window.clothmix.idle());
+    await page.waitForFunction(
+        () => window.clothmix.loaded.result.version === window.clothmix.state.server.result.version,
+        null, {timeout: 60_000});
+  }
+
+  test('the edit selector, mute with a threshold and a second source range act on edit 2',
+       async () => {
+    await page.getByRole('combobox', {name: 'edit', exact: true}).selectOption('1');
+    await page.waitForFunction(() => window.clothmix.state.server.edit === 1, null,
+                               {timeout: 30_000});
+    await settle();
+    const state = () => page.evaluate(() => window.clothmix.state.server);
+    let server = await state();
+    assert.equal(server.params.selection, 'per_frame');
+    assert.deepEqual(server.roles.sources, [1, 2]);
+    assert.equal(server.edits[0].params.alpha, 0.2, 'edit 1 keeps the α set before');
+    // The timeline draws the chosen edit's target and both source ranges.
+    const boxes = await page.evaluate(() => window.clothmix.panel.timeline.boxes
+        .map((b) => [b.key, b.motion, b.begin, b.end]));
+    assert.deepEqual(boxes, [['target', 0, 0, 12], ['source', 1, 0, 12], ['source', 2, 4, 16]]);
+    const before = await page.evaluate(() => Array.from(window.clothmix.loaded.result.frames.positions));
+    await page.getByRole('slider', {name: 'p', exact: true}).fill('0.7');
+    await page.waitForFunction(() => window.clothmix.state.server.params.p === 0.7, null,
+                               {timeout: 30_000});
+    await page.getByRole('checkbox', {name: 'mute 1', exact: true}).check();
+    await page.waitForFunction(() => window.clothmix.state.server.params.mute.length === 1, null,
+                               {timeout: 30_000});
+    await settle();
+    server = await state();
+    assert.equal(server.components[0].selected, 0, 'a muted component is never mixed');
+    assert.equal(server.params.selection, 'per_frame', 'mute keeps the threshold selection');
+    // Drag the second source's range 6 frames to the right on the timeline.
+    const drag = await page.evaluate(() => {
+      const canvas = document.getElementById('timeline');
+      const r = canvas.getBoundingClientRect();
+      const {boxes, layout} = window.clothmix.panel.timeline;
+      const b = boxes[2];
+      return {x: r.left + (b.x0 + b.x1) / 2, y: r.top + r.height - 14, step: layout.pxPerColumn};
+    });
+    await page.mouse.move(drag.x, drag.y);
+    await page.mouse.down();
+    await page.mouse.move(drag.x + 3 * drag.step, drag.y, {steps: 3});
+    await page.mouse.move(drag.x + 6 * drag.step, drag.y, {steps: 3});
+    await page.mouse.up();
+    await page.waitForFunction(
+        () => window.clothmix.state.server.params.sources_frames[1][0] === 10, null,
+        {timeout: 30_000});
+    await settle();
+    server = await state();
+    assert.deepEqual(server.params.sources_frames, [[0, 12], [10, 22]]);
+    const after = await page.evaluate(() => Array.from(window.clothmix.loaded.result.frames.positions));
+    let moved = 0;
+    for (let i = 0; i < after.length; i++) moved = Math.max(moved, Math.abs(after[i] - before[i]));
+    assert.ok(moved > 1e-5, `p, mute and the source range moved the cloth by ${moved}`);
+  });
+
   test('Save writes a recipe that clothmix blend turns into the shown positions', async () => {
-    await page.getByLabel('save as', {exact: true}).fill('e2e');
+    await settle();
+    const shown = await page.evaluate(() => Array.from(window.clothmix.loaded.result.frames.positions));
+    await page.getByRole('textbox', {name: 'save as', exact: true}).fill('e2e');
     await page.getByRole('button', {name: 'Save'}).click();
     await page.waitForFunction(() => /saved/.test(document.getElementById('status').textContent),
                                null, {timeout: 60_000});
     const saved = path.join(work, 'e2e.toml');
     assert.ok(fs.existsSync(saved), 'no e2e.toml written');
     assert.ok(fs.existsSync(path.join(work, 'e2e.pc2')), 'no e2e.pc2 written');
+    // The whole state: both edits, both sources of edit 2, and every changed parameter.
+    const text = fs.readFileSync(saved, 'utf8');
+    const edits = text.split('[[edits]]').slice(1);
+    assert.equal(edits.length, 2, text);
+    assert.match(edits[0], /^alpha = 0\.2$/m);
+    assert.match(edits[1], /^p = 0\.7$/m);
+    assert.match(edits[1], /^mute = \[0\]$/m);
+    assert.match(edits[1], /^selection = "per_frame"$/m);
+    assert.match(edits[1], /motion = "sway", frames = \[10, 22\]/);
     const out = path.join(work, 'blend.pc2');
     const blend = spawnSync(clothmix, ['-q', 'blend', saved, '--no-outputs', '-o', out],
                             {encoding: 'utf8', timeout: 300_000});
     assert.equal(blend.status, 0, `clothmix blend failed: ${blend.stderr}`);
-    const shown = framesPayload(resultBuffers.at(-1));
+    // The response listener reads bodies asynchronously: poll (bounded) for the shown buffer.
+    const same = (b) => b.length === shown.length && b.every((x, i) => x === shown[i]);
+    let received = framesPayload(resultBuffers.at(-1));
+    for (let waited = 0; !same(received.data) && waited < 10_000; waited += 100) {
+      await page.waitForTimeout(100);
+      received = framesPayload(resultBuffers.at(-1));
+    }
+    assert.ok(same(received.data), 'the last buffer received is the one shown');
     for (const file of [out, path.join(work, 'e2e.pc2')]) {
       const cache = readPc2(file);
-      assert.equal(cache.samples, shown.rows, file);
-      assert.equal(cache.points * 3, shown.columns, file);
+      assert.equal(cache.samples, received.rows, file);
+      assert.equal(cache.points * 3, received.columns, file);
       let differing = 0;
-      for (let i = 0; i < shown.data.length; i++) if (cache.positions[i] !== shown.data[i]) differing++;
-      assert.equal(differing, 0, `${file}: ${differing} of ${shown.data.length} values differ`);
+      for (let i = 0; i < shown.length; i++) if (cache.positions[i] !== shown[i]) differing++;
+      assert.equal(differing, 0, `${file}: ${differing} of ${shown.length} values differ`);
     }
   });
 });

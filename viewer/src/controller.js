@@ -11,6 +11,7 @@ import {
   paramsRequest,
   playbackFrame,
   seek,
+  selectEdit,
   setParam,
   setView,
   shownMotions,
@@ -116,6 +117,27 @@ export class Controller {
     if (state === this.state) return Promise.resolve();
     this.state = state;
     this.panel.update(this.state);
+    return this.submit();
+  }
+
+  /** The edit selector changed: the controls now act on edit `index` (and show its result). */
+  selectEdit(index) {
+    const {state, error} = selectEdit(this.state, Number(index));
+    if (error) {
+      this.panel.setMessage(error, 'error');
+      this.panel.update(this.state);
+      return Promise.resolve();
+    }
+    if (state === this.state) return Promise.resolve();
+    this.state = state;
+    this.panel.update(this.state);
+    this.panel.setComponents(componentRows(this.state), this.signals);
+    return this.submit();
+  }
+
+  /** Sends the page's parameters of the chosen edit, showing that the core is working. */
+  submit() {
+    this.panel.setMessage('re-synthesising…', 'busy');
     return this.sender.submit(paramsRequest(this.state));
   }
 
@@ -123,7 +145,7 @@ export class Controller {
   toggle(index, which) {
     this.state = toggleComponent(this.state, index, which);
     this.panel.setComponents(componentRows(this.state), this.signals);
-    return this.sender.submit(paramsRequest(this.state));
+    return this.submit();
   }
 
   /** A view option changed (show.*, layout, strain, playing). */
@@ -160,6 +182,7 @@ export class Controller {
   /** Save the current settings as a recipe and the result as a cache (server side). */
   async save(name, overwrite = false) {
     await this.sender.idle();
+    this.panel.setMessage(`saving ${name}…`, 'busy');
     try {
       const saved = await this.api.save(name, overwrite);
       this.panel.setMessage(`saved ${saved.recipe} and ${saved.cache}`, 'info');

@@ -8,6 +8,7 @@ import uPlot from 'uplot';
 import {Api} from './api.js';
 import {Controller} from './controller.js';
 import {ThreeRenderer} from './scene3d.js';
+import {editLabels} from './state.js';
 import {dragRange, drawTimeline, hitTest, layoutTimeline, rangeBoxes} from './timeline.js';
 
 const $ = (id) => document.getElementById(id);
@@ -40,6 +41,14 @@ class DomPanel {
     const server = state.server;
     const params = state.params;
     $('recipe-name').textContent = server.recipe || '';
+    const labels = editLabels(server);
+    const editSelect = $('edit');
+    if (editSelect.options.length !== labels.length ||
+        labels.some((l, k) => editSelect.options[k].textContent !== l)) {
+      editSelect.replaceChildren(...labels.map((l, k) => new Option(l, String(k))));
+    }
+    editSelect.value = String(state.edit);
+    editSelect.disabled = labels.length < 2;
     $('mode').value = params.mode;
     const weights = server.weights || {};
     const alpha = params.alpha ?? weights.alpha;
@@ -73,6 +82,9 @@ class DomPanel {
     const status = $('status');
     status.textContent = text;
     status.className = kind;
+    // Long work (re-synthesis, saving) shows as an indeterminate bar beside the message.
+    $('busy').hidden = kind !== 'busy';
+    $('controls').setAttribute('aria-busy', String(kind === 'busy'));
   }
 
   setComponents(rows, signals) {
@@ -137,13 +149,22 @@ class DomPanel {
     if (canvas.width !== width) canvas.width = width;
     const layout = layoutTimeline(server.motions, width);
     let params = state.params;
-    if (this.drag) params = {...params, [`${this.drag.key}_frames`]: this.drag.range};
+    if (this.drag) params = {...params, ...this.dragParams(params, this.drag)};
     const boxes = rangeBoxes(layout, server.motions, params, server.roles);
     const target = server.motions[server.roles.target];
     const playColumn = target ? target.offset + state.view.frame : null;
     drawTimeline(canvas.getContext('2d'),
                  {width, height: canvas.height, layout, boxes, playColumn});
     this.timeline = {layout, boxes};
+  }
+
+  /** The parameter changes of a drag: {target_frames} or {sources_frames} with one range moved. */
+  dragParams(params, drag) {
+    if (drag.key === 'target') return {target_frames: drag.range};
+    const ranges = Array.isArray(params.sources_frames) ? [...params.sources_frames] :
+        [params.source_frames];
+    ranges[drag.source] = drag.range;
+    return {sources_frames: ranges, source_frames: ranges[0]};
   }
 
   wireTimeline(controller) {
@@ -153,13 +174,10 @@ class DomPanel {
       if (!this.timeline) return;
       const hit = hitTest(this.timeline.boxes, px(e));
       if (!hit) return;
-      const server = controller.state.server;
-      const motion = server.motions[server.roles[hit.key]];
-      this.drag = {
-        ...hit, startX: px(e), frames: motion.frames,
-        original: controller.state.params[`${hit.key}_frames`],
-        range: controller.state.params[`${hit.key}_frames`],
-      };
+      const box = this.timeline.boxes.find((b) => b.key === hit.key && b.source === hit.source);
+      const motion = controller.state.server.motions[box.motion];
+      const range = [box.begin, box.end];
+      this.drag = {...hit, startX: px(e), frames: motion.frames, original: range, range};
       canvas.setPointerCapture(e.pointerId);
     });
     canvas.addEventListener('pointermove', (e) => {
@@ -170,9 +188,11 @@ class DomPanel {
     });
     const finish = () => {
       if (!this.drag) return;
-      const {key, range} = this.drag;
+      const drag = this.drag;
       this.drag = null;
-      controller.change(`${key}_frames`, range);
+      const change = this.dragParams(controller.state.params, drag);
+      const key = drag.key === 'target' ? 'target_frames' : 'sources_frames';
+      controller.change(key, change[key]);
     };
     canvas.addEventListener('pointerup', finish);
     canvas.addEventListener('pointercancel', finish);
@@ -181,6 +201,7 @@ class DomPanel {
 
 function wire(controller, panel) {
   const now = () => performance.now() / 1000;
+  $('edit').addEventListener('change', (e) => controller.selectEdit(Number(e.target.value)));
   $('mode').addEventListener('change', (e) => controller.change('mode', e.target.value));
   $('alpha').addEventListener('input', (e) => {
     $('alpha-out').textContent = formatNumber(e.target.value);

@@ -26,6 +26,11 @@ const PARAM_TYPES = {
   constraint: (v) => (typeof v === 'boolean' ? v : new Error('α + pβ = 1 must be on or off')),
   target_frames: frameRange('target frames'),
   source_frames: frameRange('source frames'),
+  sources_frames: (v) => {
+    if (!Array.isArray(v) || v.length === 0) return new Error('source frames: one range per source');
+    const ranges = v.map((r, k) => frameRange(`source ${k + 1} frames`)(r));
+    return ranges.find((r) => r instanceof Error) || ranges;
+  },
 };
 
 function finiteNumber(label) {
@@ -50,6 +55,7 @@ function frameRange(label) {
 export function initialState() {
   return {
     server: null,
+    edit: 0,  // the edit the controls act on (index into server.edits)
     params: {},
     components: {solo: [], mute: []},
     view: {
@@ -73,9 +79,7 @@ export function applyServerState(state, server) {
   const next = {...state, server, status: server.status, error: server.error ?? null};
   next.progress = server.progress ?? null;
   if (server.status !== 'ready') return next;
-  const {solo = [], mute = [], ...params} = server.params;
-  next.params = params;
-  next.components = {solo: [...solo], mute: [...mute]};
+  Object.assign(next, editParams(server, server.edit ?? 0));
   next.dirty = false;
   const frameCount = server.result.frames;
   const fps = server.result.fps > 0 ? server.result.fps : state.view.fps;
@@ -86,6 +90,38 @@ export function applyServerState(state, server) {
     frame: Math.min(state.view.frame, Math.max(0, frameCount - 1)),
   };
   return next;
+}
+
+/** {edit, params, components} of edit `index` of a ready state document. */
+function editParams(server, index) {
+  const edits = Array.isArray(server.edits) ? server.edits : [];
+  const source = index === (server.edit ?? 0) || !edits[index] ? server.params : edits[index].params;
+  const {solo = [], mute = [], ...params} = source;
+  return {edit: index, params, components: {solo: [...solo], mute: [...mute]}};
+}
+
+/**
+ * Chooses the edit the controls act on: its parameters (from the last state document) become the
+ * page's. Returns {state, error}; an index the server did not list is an error.
+ */
+export function selectEdit(state, index) {
+  const server = state.server;
+  const count = server && server.status === 'ready' ? (server.edit_count ?? 1) : 0;
+  if (!Number.isInteger(index) || index < 0 || index >= count) {
+    return {state, error: `edit ${index} is not one of the recipe's ${count} edits`};
+  }
+  if (index === state.edit) return {state, error: null};
+  return {state: {...state, ...editParams(server, index), dirty: true}, error: null};
+}
+
+/** Labels of the recipe's edits for the edit selector: "edit 1: flag ← wave". */
+export function editLabels(server) {
+  if (!server || server.status !== 'ready') return [];
+  const name = (m) => (server.motions[m] ? server.motions[m].name : `motion ${m}`);
+  const edits = Array.isArray(server.edits) && server.edits.length ? server.edits :
+      [{target: server.roles.target, sources: server.roles.sources ?? [server.roles.source]}];
+  return edits.map((e, k) =>
+    `edit ${k + 1}: ${name(e.target)} ← ${(e.sources || []).map(name).join(' + ')}`);
 }
 
 /**
@@ -99,7 +135,13 @@ export function setParam(state, key, value) {
   if (converted instanceof Error) return {state, error: converted.message};
   const same = JSON.stringify(state.params[key]) === JSON.stringify(converted);
   if (same) return {state, error: null};
-  return {state: {...state, params: {...state.params, [key]: converted}, dirty: true}, error: null};
+  const params = {...state.params, [key]: converted};
+  // source_frames is the first source's range: keep the two views of it in step.
+  if (key === 'source_frames' && Array.isArray(params.sources_frames)) {
+    params.sources_frames = [converted, ...params.sources_frames.slice(1)];
+  }
+  if (key === 'sources_frames') params.source_frames = converted[0];
+  return {state: {...state, params, dirty: true}, error: null};
 }
 
 /** Toggles solo or mute of component `index` (a component is never both). */
@@ -122,9 +164,14 @@ export function toggleComponent(state, index, which) {
   };
 }
 
-/** The body of POST /api/params: every parameter the page holds, with solo and mute. */
+/**
+ * The body of POST /api/params: the chosen edit and every parameter the page holds for it, with
+ * solo and mute (source ranges once, as sources_frames, when the server sent them).
+ */
 export function paramsRequest(state) {
-  return {...state.params, solo: state.components.solo, mute: state.components.mute};
+  const {source_frames: first, ...params} = state.params;
+  if (!Array.isArray(params.sources_frames) && first) params.source_frames = first;
+  return {...params, edit: state.edit, solo: state.components.solo, mute: state.components.mute};
 }
 
 /** Sets a view option (show.result, show.target, show.source, layout, strain, playing). */

@@ -24,40 +24,53 @@ export function layoutTimeline(motions, width, margin = 8) {
 }
 
 /**
- * The ranges drawn on the timeline, in concatenated columns: [{key, motion, begin, end, x0, x1}]
- * from the params' target_frames / source_frames ([begin, end)) and the motions they belong to.
+ * The ranges drawn on the timeline, in concatenated columns: [{key, source?, motion, begin, end,
+ * x0, x1}]: the edit's target range (params.target_frames on roles.target) and one box per source
+ * (params.sources_frames[k] on roles.sources[k]; a document without them gives source_frames on
+ * roles.source). Ranges are [begin, end) frames of their motion.
  */
 export function rangeBoxes(layout, motions, params, roles) {
   const boxes = [];
-  for (const key of ['target', 'source']) {
-    const range = params[`${key}_frames`];
-    const motion = roles[key];
-    if (!range || motion === undefined || !motions[motion]) continue;
+  const push = (key, motion, range, extra = {}) => {
+    if (!range || motion === undefined || !motions[motion]) return;
     const offset = motions[motion].offset;
     boxes.push({
       key,
+      ...extra,
       motion,
       begin: range[0],
       end: range[1],
       x0: layout.x(offset + range[0]),
       x1: layout.x(offset + range[1]),
     });
-  }
+  };
+  push('target', roles.target, params.target_frames);
+  const ranges = Array.isArray(params.sources_frames) ? params.sources_frames :
+      [params.source_frames];
+  const sources = Array.isArray(roles.sources) ? roles.sources : [roles.source];
+  ranges.forEach((range, k) => push('source', sources[k], range, {source: k, of: ranges.length}));
   return boxes;
 }
 
-/** What a press at pixel `px` grabs: {key, part: 'start' | 'end' | 'body'} or null. */
+/** What a press at pixel `px` grabs: {key, source?, part: 'start' | 'end' | 'body'} or null. */
 export function hitTest(boxes, px, grab = EDGE_GRAB_PX) {
-  // Edges first (a narrow range is still resizable), then bodies; source above target.
+  // Edges first (a narrow range is still resizable), then bodies; sources above the target.
   const ordered = [...boxes].reverse();
+  const hit = (b, part) => (b.key === 'source' ? {key: b.key, source: b.source, part} :
+                                                 {key: b.key, part});
   for (const b of ordered) {
-    if (Math.abs(px - b.x0) <= grab) return {key: b.key, part: 'start'};
-    if (Math.abs(px - b.x1) <= grab) return {key: b.key, part: 'end'};
+    if (Math.abs(px - b.x0) <= grab) return hit(b, 'start');
+    if (Math.abs(px - b.x1) <= grab) return hit(b, 'end');
   }
   for (const b of ordered) {
-    if (px > b.x0 && px < b.x1) return {key: b.key, part: 'body'};
+    if (px > b.x0 && px < b.x1) return hit(b, 'body');
   }
   return null;
+}
+
+/** The name a box is drawn with: "target", "source", or "source K" (1-based) of several. */
+export function boxLabel(box) {
+  return box.key === 'source' && box.of > 1 ? `source ${box.source + 1}` : box.key;
 }
 
 /**
@@ -83,6 +96,7 @@ export const TIMELINE_COLOURS = {
   motion: ['#39424e', '#4a5563'],
   target: 'rgba(80, 170, 255, 0.55)',
   source: 'rgba(255, 160, 60, 0.55)',
+  sources: ['rgba(255, 160, 60, 0.55)', 'rgba(110, 220, 120, 0.55)', 'rgba(220, 110, 220, 0.55)'],
   playhead: '#ffffff',
   text: '#d8dee9',
 };
@@ -105,10 +119,10 @@ export function drawTimeline(ctx, {width, height, layout, boxes, playColumn}) {
     ctx.fillText(s.name, s.x0 + 3, 12);
   }
   for (const b of boxes) {
-    ctx.fillStyle = c[b.key];
+    ctx.fillStyle = b.key === 'source' ? c.sources[b.source % c.sources.length] : c[b.key];
     ctx.fillRect(b.x0, barTop + 2, b.x1 - b.x0, barHeight - 4);
     ctx.fillStyle = c.text;
-    ctx.fillText(`${b.key} ${b.begin}–${b.end}`, b.x0 + 3, barTop + 14);
+    ctx.fillText(`${boxLabel(b)} ${b.begin}–${b.end}`, b.x0 + 3, barTop + 14);
   }
   if (playColumn !== null && playColumn !== undefined) {
     const px = layout.x(playColumn);

@@ -7,8 +7,8 @@ import {frameSlice} from '../src/protocol.js';
 
 import {FakeServer, RecordingPanel, RecordingRenderer} from './fakes.js';
 
-function setup() {
-  const server = new FakeServer();
+function setup(options) {
+  const server = new FakeServer(options);
   const renderer = new RecordingRenderer();
   const panel = new RecordingPanel();
   const controller = new Controller({
@@ -132,4 +132,32 @@ test('save waits for pending changes and reports the files', async () => {
   const saved = await controller.save('mine');
   assert.equal(saved.recipe, '/tmp/x.toml');
   assert.match(panel.messages.at(-1)[1], /saved \/tmp\/x.toml and \/tmp\/x.pc2/);
+});
+
+test('the edit selector moves every control to the chosen edit and posts to it', async () => {
+  const {server, renderer, panel, controller} = setup({edits: 2});
+  await controller.start();
+  assert.equal(controller.state.params.alpha, 0.5);
+  await controller.selectEdit(1);
+  await controller.idle();
+  assert.equal(controller.state.edit, 1);
+  assert.equal(controller.state.params.alpha, 0.6);
+  assert.equal(server.chosen, 1);
+  assert.equal(frameSlice(renderer.frames.result, 0)[0], Math.fround(0.6));
+  await controller.change('alpha', '0.9');
+  await controller.idle();
+  assert.equal(server.edits[1].alpha, 0.9);
+  assert.equal(server.edits[0].alpha, 0.5, 'the other edit keeps its α');
+  assert.ok(server.posts.every((p) => p.edit === 1));
+  // Mute on the chosen edit with a threshold selection: posted as is (the core decides).
+  await controller.change('selection', 'per_frame');
+  await controller.toggle(1, 'mute');
+  await controller.idle();
+  assert.deepEqual(server.edits[1].mute, [1]);
+  assert.equal(server.edits[1].selection, 'per_frame');
+  assert.deepEqual(server.edits[0].mute, []);
+  const kinds = panel.messages.map(([k, t]) => `${k}:${t}`);
+  assert.ok(kinds.includes('busy:re-synthesising…'), 'long work shows that it is under way');
+  await controller.selectEdit(5);
+  assert.match(panel.messages.at(-1)[1], /not one of the recipe's 2 edits/);
 });

@@ -1,14 +1,19 @@
 // Test doubles: a fake server behind a fake fetch, and recorders for the two display interfaces.
 import {encodeMatrix} from '../src/protocol.js';
 
-/** A server of 2 motions × 4 frames of a 3-vertex mesh; α moves the result's x by α. */
+/**
+ * A server of 2 motions × 4 frames of a 3-vertex mesh; α of the chosen edit moves the result's x
+ * by α. `edits` edits (all of motion 0 from motion 1), each with its own parameters.
+ */
 export class FakeServer {
-  constructor() {
+  constructor({edits = 1} = {}) {
     this.version = 1;
-    this.params = {
-      mode: 'weighted', alpha: 0.5, beta: null, constraint: true, p: 0.9, selection: 'all',
-      measure: 'abs', target_frames: [0, 4], source_frames: [0, 4], solo: [], mute: [],
-    };
+    this.edits = Array.from({length: edits}, (_, k) => ({
+      mode: 'weighted', alpha: 0.5 + 0.1 * k, beta: null, constraint: true, p: 0.9,
+      selection: 'all', measure: 'abs', target_frames: [0, 4], source_frames: [0, 4],
+      sources_frames: [[0, 4]], solo: [], mute: [],
+    }));
+    this.chosen = 0;
     this.loadingPolls = 0;
     this.requests = [];
   }
@@ -20,6 +25,10 @@ export class FakeServer {
     }
     return {
       status: 'ready',
+      edit: this.chosen,
+      edit_count: this.edits.length,
+      edits: this.edits.map((params, index) => ({index, target: 0, sources: [1],
+                                                 params: structuredClone(params)})),
       motions: [{name: 'flag', frames: 4, offset: 0, fps: 24},
                 {name: 'wave', frames: 4, offset: 4, fps: 24}],
       roles: {target: 0, source: 1, sources: [1]},
@@ -27,6 +36,11 @@ export class FakeServer {
       components: [{index: 0, share: 0.7, selected: 1}, {index: 1, share: 0.3, selected: 1}],
       result: {version: this.version, frames: 4, fps: 24, compute_ms: 1.5},
     };
+  }
+
+  /** The parameters of the chosen edit. */
+  get params() {
+    return this.edits[this.chosen];
   }
 
   frames(which) {
@@ -54,11 +68,14 @@ export class FakeServer {
       return binary(encodeMatrix('CMXS', 4, 3, new Array(12).fill(0.01)));
     }
     if (url === '/api/params' && method === 'POST') {
-      const body = JSON.parse(init.body);
+      const {edit = this.chosen, ...body} = JSON.parse(init.body);
       if (typeof body.alpha === 'number' && body.alpha > 2) {
         return json({error: 'alpha: too large'}, 400);
       }
-      this.params = {...this.params, ...body};
+      if (!this.edits[edit]) return json({error: `edit: ${edit} is not an edit`}, 400);
+      this.chosen = edit;
+      this.edits[edit] = {...this.edits[edit], ...body};
+      this.posts = [...(this.posts || []), {edit, ...body}];
       this.version += 1;
       return json(this.state());
     }

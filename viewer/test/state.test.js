@@ -4,10 +4,12 @@ import {test} from 'node:test';
 import {
   applyServerState,
   componentRows,
+  editLabels,
   initialState,
   paramsRequest,
   playbackFrame,
   seek,
+  selectEdit,
   setParam,
   setView,
   shownMotions,
@@ -137,4 +139,66 @@ test('componentRows joins the server components with solo/mute', () => {
   assert.equal(rows.length, 3);
   assert.deepEqual(rows[2], {index: 2, share: 0.1, selected: 0, solo: false, mute: true});
   assert.deepEqual(componentRows(initialState()), []);
+});
+
+/** A ready document of a recipe with two edits, the second of two sources, edit 0 chosen. */
+export function twoEditServer(overrides = {}) {
+  const base = readyServer();
+  const first = {...base.params, sources_frames: [[0, 20]]};
+  const second = {
+    ...base.params, alpha: 0.8, selection: 'per_frame', target_frames: [2, 8],
+    source_frames: [1, 7], sources_frames: [[1, 7], [4, 10]], solo: [1], mute: [],
+  };
+  return readyServer({
+    motions: [...base.motions, {name: 'twist', frames: 20, offset: 40}],
+    roles: {target: 0, source: 1, sources: [1]},
+    edit: 0,
+    edit_count: 2,
+    params: first,
+    edits: [{index: 0, target: 0, sources: [1], params: first},
+            {index: 1, target: 0, sources: [1, 2], params: second}],
+    ...overrides,
+  });
+}
+
+test('selectEdit makes the chosen edit\'s params and solo/mute the page\'s', () => {
+  const s0 = applyServerState(initialState(), twoEditServer());
+  assert.equal(s0.edit, 0);
+  const {state, error} = selectEdit(s0, 1);
+  assert.equal(error, null);
+  assert.equal(state.edit, 1);
+  assert.equal(state.params.alpha, 0.8);
+  assert.deepEqual(state.params.sources_frames, [[1, 7], [4, 10]]);
+  assert.deepEqual(state.components, {solo: [1], mute: []});
+  assert.equal(state.dirty, true);
+  const body = paramsRequest(state);
+  assert.equal(body.edit, 1);
+  assert.equal(body.selection, 'per_frame');
+  assert.equal('source_frames' in body, false, 'ranges go once, as sources_frames');
+  assert.match(selectEdit(s0, 2).error, /not one of the recipe's 2 edits/);
+  assert.equal(selectEdit(s0, 0).state, s0);
+});
+
+test('applyServerState follows the edit the server says is chosen', () => {
+  const server = twoEditServer();
+  const s = applyServerState(initialState(), {...server, edit: 1, params: server.edits[1].params});
+  assert.equal(s.edit, 1);
+  assert.deepEqual(s.components.solo, [1]);
+});
+
+test('setParam of one source range keeps source_frames and sources_frames in step', () => {
+  const s0 = selectEdit(applyServerState(initialState(), twoEditServer()), 1).state;
+  const {state} = setParam(s0, 'sources_frames', [[1, 7], [6, 12]]);
+  assert.deepEqual(state.params.sources_frames, [[1, 7], [6, 12]]);
+  assert.deepEqual(state.params.source_frames, [1, 7]);
+  const first = setParam(s0, 'source_frames', [0, 5]).state;
+  assert.deepEqual(first.params.sources_frames, [[0, 5], [4, 10]]);
+  assert.match(setParam(s0, 'sources_frames', [[1, 7], [6, 6]]).error, /source 2 frames/);
+});
+
+test('editLabels names every edit by its motions', () => {
+  assert.deepEqual(editLabels(twoEditServer()),
+                   ['edit 1: flag ← wave', 'edit 2: flag ← wave + twist']);
+  assert.deepEqual(editLabels(readyServer()), ['edit 1: flag ← wave']);
+  assert.deepEqual(editLabels(null), []);
 });

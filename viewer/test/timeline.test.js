@@ -30,7 +30,7 @@ test('hitTest finds edges before bodies and nothing outside', () => {
   assert.deepEqual(hitTest(boxes, 18), {key: 'target', part: 'start'});
   assert.deepEqual(hitTest(boxes, 57), {key: 'target', part: 'end'});
   assert.deepEqual(hitTest(boxes, 35), {key: 'target', part: 'body'});
-  assert.deepEqual(hitTest(boxes, 123), {key: 'source', part: 'body'});
+  assert.deepEqual(hitTest(boxes, 123), {key: 'source', source: 0, part: 'body'});
   assert.equal(hitTest(boxes, 80), null);
 });
 
@@ -66,4 +66,22 @@ test('drawTimeline draws every motion, range and the playhead', () => {
   const texts = calls.filter((c) => c[0] === 'fillText').map((c) => c[1]);
   assert.deepEqual(texts, ['flag', 'wave', 'target 10–20', 'source 0–10']);
   assert.equal(rects[5][1], l.x(50) - 1);
+});
+
+test('rangeBoxes draw one box per source of a multi-source edit, on its own motion', () => {
+  const three = [...motions, {name: 'twist', frames: 100, offset: 200}];
+  const l = layoutTimeline(three, 316, 8);
+  const boxes = rangeBoxes(l, three,
+                           {target_frames: [10, 20], sources_frames: [[0, 10], [50, 70]]},
+                           {target: 0, source: 1, sources: [1, 2]});
+  assert.equal(boxes.length, 3);
+  assert.deepEqual([boxes[2].motion, boxes[2].x0, boxes[2].x1], [2, 258, 278]);
+  assert.deepEqual(hitTest(boxes, 268), {key: 'source', source: 1, part: 'body'});
+  assert.deepEqual(hitTest(boxes, 108), {key: 'source', source: 0, part: 'start'});
+  const calls = [];
+  const ctx = new Proxy({}, {get: (_, name) => (...args) => calls.push([name, ...args]),
+                             set: () => true});
+  drawTimeline(ctx, {width: 316, height: 48, layout: l, boxes, playColumn: null});
+  const texts = calls.filter((c) => c[0] === 'fillText').map((c) => c[1]);
+  assert.deepEqual(texts.slice(3), ['target 10–20', 'source 1 0–10', 'source 2 50–70']);
 });

@@ -3,6 +3,7 @@
 // the mixing parameters as JSON. JSON stays inside src/ (nlohmann_json is a private dependency),
 // so the parameter functions take and return JSON text.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,25 +39,34 @@ std::string encode_frames(const Eigen::Ref<const Eigen::MatrixXd>& X);
 /// A buffer of `magic` with `M` written row by row (rows × columns as in M).
 std::string encode_rows(const char (&magic)[5], const Eigen::Ref<const Eigen::MatrixXd>& M);
 
-/// What the viewer controls: edit 0 of the recipe, plus solo / mute of components.
+/// What the viewer controls of one edit of the recipe: the edit, plus solo / mute of components
+/// (layered on the edit's selection: SelectionSpec::solo / mute).
 struct ViewParams {
   synth::EditSpec edit;   ///< the user's edit (selection as chosen in the page)
-  std::vector<int> solo;  ///< components mixed alone (non-empty: selection = these components)
-  std::vector<int> mute;  ///< components never mixed (needs selection "all")
+  std::vector<int> solo;  ///< non-empty: only these components can be mixed
+  std::vector<int> mute;  ///< components never mixed
 };
 
 /// Applies a JSON object of parameter changes (POST /api/params body) to `current` and returns
 /// the result. Keys (all optional): mode, alpha, beta (number or null), constraint (bool), p,
 /// selection ("all" | "per_frame" | "per_interval"), measure ("abs" | "squared"), rank_on
 /// ("source" | "target"), split (frames ≥ 0), mapping ("clamp" | "loop" | "resample"),
-/// target_frames / source_frames ([begin, end), 0 ≤ begin < end), solo / mute (component
-/// indices < component_count). With the constraint on, a given α decides and β is derived.
-/// Throws BadRequest naming the key and what was expected for anything else (unknown keys too).
+/// target_frames / source_frames ([begin, end), 0 ≤ begin < end; source_frames is the first
+/// source's), sources_frames (one [begin, end) per source of the edit), solo / mute (component
+/// indices < component_count), and edit (which edit: read by edit_index_json, ignored here).
+/// With the constraint on, a given α decides and β is derived. Throws BadRequest naming the key
+/// and what was expected for anything else (unknown keys too).
 ViewParams apply_params_json(const std::string& body, const ViewParams& current,
                              std::int64_t component_count);
 
-/// The edit that is synthesised for `params`: solo → selection = Components(solo); mute with
-/// selection "all" → Components(all but mute). Throws BadRequest for mute with another selection.
+/// The "edit" key of a POST /api/params body: the index of the edit the other keys change (and
+/// that the page shows), or std::nullopt when absent. Throws BadRequest when the body is not a
+/// JSON object or the index is not an integer in [0, edit_count).
+std::optional<std::size_t> edit_index_json(const std::string& body, std::size_t edit_count);
+
+/// The edit that is synthesised for `params`: the edit with selection.solo / selection.mute set
+/// from params.solo / params.mute (solo and mute act on top of any selection mode). Throws
+/// BadRequest for a component index not in [0, component_count).
 synth::EditSpec effective_edit(const ViewParams& params, std::int64_t component_count);
 
 /// ViewParams as the JSON object the page receives (the same keys apply_params_json accepts).

@@ -36,6 +36,9 @@ struct ServerOptions {
   int port = 0;                      ///< 0 = any free port
   std::filesystem::path viewer_dir;  ///< the built page (index.html + assets); required
   std::size_t max_body_bytes = 1 << 20;  ///< larger request bodies get 413
+  /// A connection that sends nothing for this long (an unfinished request line, headers or
+  /// body) is dropped, and so is one that cannot take the answer for this long.
+  int io_timeout_ms = 10000;
 };
 
 /// Serves `backend` and the page. bind() then run() (blocking) from one thread, stop() from any.

@@ -1,9 +1,10 @@
 #pragma once
 // A mixing session behind `clothmix view`: one recipe, its motions decomposed once (in the
-// background, with progress), edit 0 re-synthesised on the held decomposition whenever the page
-// changes a parameter (app::run_edits, the code `clothmix blend` runs after decomposing, so what is
-// shown is bit for bit what a saved recipe gives), and "save" through the same code
-// (app::save_recipe + app::run_edits + io::write_motion). Thread-safe: every call takes the lock.
+// background, with progress), its edits re-synthesised on the held decomposition whenever the
+// page changes a parameter of one of them (app::run_edits, the code `clothmix blend` runs after
+// decomposing, so what is shown is bit for bit what a saved recipe gives), and "save" through the
+// same code (app::save_recipe + app::run_edits + io::write_motion). Thread-safe: every call takes
+// the lock.
 #include <atomic>
 #include <filesystem>
 #include <memory>
@@ -47,18 +48,23 @@ class Session : public ViewBackend {
   ApiResponse get(const std::string& resource) override;
   ApiResponse post(const std::string& resource, const std::string& body) override;
 
-  /// The result shown now (target motion of edit 0), 3N × F. Throws BadRequest(503) while loading.
+  /// The result shown now (target motion of the chosen edit), 3N × F. Throws BadRequest(503)
+  /// while loading.
   Frames result_positions();
+  /// The edits synthesised now (solo / mute in their selections), as a saved recipe holds them.
+  std::vector<synth::EditSpec> current_edits();
 
  private:
-  void load();                                                  // background thread body
-  void prepare(std::shared_ptr<const synth::Decomposition> d);  // under lock
-  void resynthesize(const ViewParams& params);                  // under lock
+  void load();                                                     // background thread body
+  void prepare(std::shared_ptr<const synth::Decomposition> d);     // under lock
+  void resynthesize(std::size_t index, const ViewParams& params);  // under lock
   synth::SynthesisResult synthesize_edits(const synth::Decomposition& d,
                                           const std::vector<synth::EditSpec>& edits) const;
-  const Frames& shown_locked() const;  // under lock: the result of edit 0's target
+  const Frames& shown_locked() const;  // under lock: the result of the chosen edit's target
+  std::size_t plan_of_edit_locked(std::size_t edit) const;
   std::string state_json_locked() const;
   void require_ready_locked() const;
+  Frames view_frames_locked(const std::string& which, const char* resource) const;
   ApiResponse frames_locked(const std::string& which);
   ApiResponse strain_locked(const std::string& which);
   ApiResponse signals_locked() const;
@@ -75,9 +81,10 @@ class Session : public ViewBackend {
   ProgressEvent progress_;
   std::string error_;
   std::shared_ptr<const synth::Decomposition> decomposition_;
-  std::vector<synth::EditSpec> edits_;  ///< the recipe's edits, edit 0 as shown
+  std::vector<synth::EditSpec> edits_;  ///< the recipe's edits as shown (effective_edit of params_)
   synth::SynthesisResult result_;       ///< of edits_
-  ViewParams params_;
+  std::vector<ViewParams> params_;      ///< per edit, what the page controls
+  std::size_t chosen_ = 0;              ///< the edit the page shows and changes
   std::int64_t version_ = 0;
   double compute_ms_ = 0;
   Eigen::Matrix2Xi edges_;
