@@ -582,13 +582,16 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     so.max_halvings = static_cast<int>(sr.integer("max_halvings", so.max_halvings, 0, 20));
     so.thickness = sr.number("thickness", so.thickness, 0, 1);
     so.max_speed = sr.number("max_speed", so.max_speed, 1e-6, 1e6);
-    const char* pc_default = so.preconditioner == PreconditionerType::Multigrid  ? "multigrid"
-                             : so.preconditioner == PreconditionerType::Cholesky ? "cholesky"
+    const char* pc_default = so.preconditioner == PreconditionerType::Auto        ? "auto"
+                             : so.preconditioner == PreconditionerType::Multigrid ? "multigrid"
+                             : so.preconditioner == PreconditionerType::Cholesky  ? "cholesky"
                              : so.preconditioner == PreconditionerType::IncompleteCholesky
                                  ? "ichol"
                                  : "jacobi";
     const std::string pc = sr.string("preconditioner", pc_default);
-    if (pc == "multigrid") {
+    if (pc == "auto") {
+      so.preconditioner = PreconditionerType::Auto;
+    } else if (pc == "multigrid") {
       so.preconditioner = PreconditionerType::Multigrid;
     } else if (pc == "cholesky") {
       so.preconditioner = PreconditionerType::Cholesky;
@@ -599,7 +602,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     } else {
       sr.fail("preconditioner", sr.find("preconditioner"),
               fmt::format("unknown preconditioner '{}'", pc),
-              "\"multigrid\", \"cholesky\", \"jacobi\" or \"ichol\"");
+              "\"auto\", \"multigrid\", \"cholesky\", \"jacobi\" or \"ichol\"");
     }
     so.refactor_interval =
         static_cast<int>(sr.integer("refactor_interval", so.refactor_interval, 0, 100000));

@@ -70,12 +70,13 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                {"gust_amplitude", w.gust_amplitude}, {"gust_frequency", w.gust_frequency},
                {"turbulence", w.turbulence},         {"seed", w.seed}};
   const auto& s = scene.solver;
+  const PreconditionerType pc = resolve_preconditioner(s.preconditioner, scene.mesh.vertex_count());
   j["solver"] = {{"integrator", "linearised backward Euler (Baraff-Witkin 1998)"},
-                 {"linear_solver", s.preconditioner == PreconditionerType::Multigrid
+                 {"linear_solver", pc == PreconditionerType::Multigrid
                                        ? "filtered PCG, smoothed-aggregation multigrid"
-                                   : s.preconditioner == PreconditionerType::Cholesky
+                                   : pc == PreconditionerType::Cholesky
                                        ? "filtered PCG, sparse-Cholesky preconditioner"
-                                   : s.preconditioner == PreconditionerType::IncompleteCholesky
+                                   : pc == PreconditionerType::IncompleteCholesky
                                        ? "filtered PCG, incomplete-Cholesky preconditioner"
                                        : "filtered PCG, 3x3 block-Jacobi"},
                  {"refactor_interval", s.refactor_interval},

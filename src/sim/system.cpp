@@ -32,6 +32,7 @@ std::array<Eigen::Vector2d, 3> flatten(const Vec3& p0, const Vec3& p1, const Vec
 ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
   const auto& m = scene_.mesh;
   n_ = m.vertex_count();
+  scene_.solver.preconditioner = resolve_preconditioner(scene_.solver.preconditioner, n_);
   topo_ = mesh::build_topology(m.F, n_);
   rest_positions_ = m.V;
   const bool uv = m.has_uv();

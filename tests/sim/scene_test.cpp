@@ -160,5 +160,21 @@ TEST(Scene, ColliderDistances) {
   EXPECT_NEAR(c.distance(Vec3(2, 0, 0), &n), 0.9, 1e-15);
 }
 
+TEST(Scene, AutoPreconditionerSwitchesToMultigridOnLargeMeshes) {
+  EXPECT_EQ(parse_scene(kMinimal, "min.toml").solver.preconditioner, PreconditionerType::Auto);
+  EXPECT_EQ(resolve_preconditioner(PreconditionerType::Auto, 65 * 65),
+            PreconditionerType::BlockJacobi);
+  EXPECT_EQ(resolve_preconditioner(PreconditionerType::Auto, 129 * 129),
+            PreconditionerType::Multigrid);
+  EXPECT_EQ(resolve_preconditioner(PreconditionerType::Cholesky, 129 * 129),
+            PreconditionerType::Cholesky);
+  const Scene s =
+      parse_scene(std::string(kMinimal) + "[solver]\npreconditioner = \"jacobi\"\n", "min.toml");
+  EXPECT_EQ(s.solver.preconditioner, PreconditionerType::BlockJacobi);
+  EXPECT_THROW(
+      parse_scene(std::string(kMinimal) + "[solver]\npreconditioner = \"magic\"\n", "min.toml"),
+      InputError);
+}
+
 }  // namespace
 }  // namespace clothmix::sim

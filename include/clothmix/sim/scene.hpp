@@ -81,8 +81,12 @@ struct Wind {
 };
 
 enum class PreconditionerType {
-  BlockJacobi,         ///< 3×3 block-Jacobi (Baraff–Witkin's diagonal, per vertex; default:
-                       ///< the fastest per frame up to 64×64 on the shipped scenes)
+  /// Chosen by mesh size (the default): block-Jacobi below `kMultigridFromVertices` vertices,
+  /// multigrid from there on (measured crossover: at 64×64 block-Jacobi is ~2× faster per
+  /// frame, at 128×128 multigrid is ~2.5× faster; docs/simulation.md).
+  Auto,
+  BlockJacobi,         ///< 3×3 block-Jacobi (Baraff–Witkin's diagonal, per vertex; the fastest
+                       ///< per frame up to 64×64 on the shipped scenes)
   IncompleteCholesky,  ///< incomplete Cholesky of the filtered system S A S + (I − S), refreshed
                        ///< every few steps (fewer iterations, costlier set-up)
   /// Complete sparse Cholesky (AMD ordering, symbolic analysis once) of S A S + (I − S), rebuilt
@@ -93,6 +97,17 @@ enum class PreconditionerType {
               ///< rebuilt like the Cholesky factor: iterations nearly constant with resolution
 };
 
+/// Vertex count from which `PreconditionerType::Auto` picks multigrid.
+inline constexpr Index kMultigridFromVertices = 9000;
+
+/// The preconditioner actually used for a mesh of `vertices` vertices: `Auto` resolved, any
+/// other choice unchanged.
+constexpr PreconditionerType resolve_preconditioner(PreconditionerType chosen, Index vertices) {
+  if (chosen != PreconditionerType::Auto) return chosen;
+  return vertices >= kMultigridFromVertices ? PreconditionerType::Multigrid
+                                            : PreconditionerType::BlockJacobi;
+}
+
 /// Numerical controls. Defaults are fine for the shipped scenes.
 struct SolverSettings {
   double cg_tolerance = 1e-2;   ///< relative residual (in the preconditioned norm) to stop at
@@ -100,7 +115,7 @@ struct SolverSettings {
   int max_halvings = 6;         ///< step-size floor = frame time / (steps · 2^max_halvings)
   double thickness = 0.005;     ///< collision distance kept from colliders, m
   double max_speed = 100;       ///< any vertex faster than this (m/s) counts as divergence
-  PreconditionerType preconditioner = PreconditionerType::BlockJacobi;
+  PreconditionerType preconditioner = PreconditionerType::Auto;
   int refactor_interval = 8;      ///< steps between (incomplete-)Cholesky refreshes (also on h
                                   ///< change or slow CG)
   int refactor_iterations = 0;    ///< rebuild the (incomplete) Cholesky / multigrid preconditioner
