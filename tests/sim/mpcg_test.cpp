@@ -12,6 +12,18 @@
 namespace clothmix::sim {
 namespace {
 
+// Adds a spring's 3×3 stiffness kb between vertices a and b: +kb on both diagonal blocks, −kb off
+// the diagonal.
+void add_spring_blocks(std::vector<Eigen::Triplet<double>>& trip, int a, int b, const Mat3& kb) {
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      trip.emplace_back(3 * a + r, 3 * a + c, kb(r, c));
+      trip.emplace_back(3 * b + r, 3 * b + c, kb(r, c));
+      trip.emplace_back(3 * a + r, 3 * b + c, -kb(r, c));
+      trip.emplace_back(3 * b + r, 3 * a + c, -kb(r, c));
+    }
+}
+
 // A random SPD block-sparse matrix: a mass-like diagonal plus spring-like 3×3 couplings on a chain
 // with a few long-range links (3N × 3N, full symmetric storage).
 Eigen::SparseMatrix<double> random_spd(int n, Rng& rng) {
@@ -20,13 +32,7 @@ Eigen::SparseMatrix<double> random_spd(int n, Rng& rng) {
     Vec3 d(rng.normal(), rng.normal(), rng.normal());
     d.normalize();
     const Mat3 kb = k * (d * d.transpose() + 0.1 * Mat3::Identity());
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) {
-        trip.emplace_back(3 * a + r, 3 * a + c, kb(r, c));
-        trip.emplace_back(3 * b + r, 3 * b + c, kb(r, c));
-        trip.emplace_back(3 * a + r, 3 * b + c, -kb(r, c));
-        trip.emplace_back(3 * b + r, 3 * a + c, -kb(r, c));
-      }
+    add_spring_blocks(trip, a, b, kb);
   };
   for (int i = 0; i < n; ++i)
     for (int r = 0; r < 3; ++r) trip.emplace_back(3 * i + r, 3 * i + r, 1.0 + rng.uniform());
@@ -134,13 +140,7 @@ Eigen::SparseMatrix<double> grid_system(int g, Rng& rng) {
     for (int r = 0; r < 3; ++r) trip.emplace_back(3 * i + r, 3 * i + r, 1e-3 * (1 + rng.uniform()));
   const auto spring = [&](int a, int b, const Vec3& d, double k) {
     const Mat3 kb = k * (d * d.transpose() + 0.01 * Mat3::Identity());
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) {
-        trip.emplace_back(3 * a + r, 3 * a + c, kb(r, c));
-        trip.emplace_back(3 * b + r, 3 * b + c, kb(r, c));
-        trip.emplace_back(3 * a + r, 3 * b + c, -kb(r, c));
-        trip.emplace_back(3 * b + r, 3 * a + c, -kb(r, c));
-      }
+    add_spring_blocks(trip, a, b, kb);
   };
   for (int i = 0; i < g; ++i)
     for (int j = 0; j < g; ++j) {
