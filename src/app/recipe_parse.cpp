@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -13,6 +12,7 @@
 #include "clothmix/app/recipe.hpp"
 #include "clothmix/core/error.hpp"
 #include "clothmix/io/atomic_write.hpp"
+#include "clothmix/io/text_file.hpp"
 
 namespace clothmix::app {
 
@@ -456,13 +456,9 @@ Recipe parse_recipe(const std::string& text, const std::string& file, const std:
 }
 
 Recipe load_recipe(const std::string& path, const RecipeOverrides& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path, "cannot open the recipe");
-  std::stringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw IoError(path, "cannot read the recipe");
+  const std::string text = io::read_text_file(path, "recipe");
   const std::string dir = fs::path(path).parent_path().string();
-  return parse_recipe(text.str(), path, dir.empty() ? "." : dir, overrides);
+  return parse_recipe(text, path, dir.empty() ? "." : dir, overrides);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <numbers>
 #include <set>
@@ -13,6 +12,7 @@
 
 #include "clothmix/core/error.hpp"
 #include "clothmix/io/motion_io.hpp"
+#include "clothmix/io/text_file.hpp"
 #include "clothmix/mesh/grid.hpp"
 
 namespace clothmix::sim {
@@ -628,13 +628,9 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
 }
 
 Scene load_scene(const std::string& path, const SceneOverrides& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path, "cannot open the scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw IoError(path, "cannot read the scene file");
+  const std::string text = io::read_text_file(path, "scene file");
   const auto parent = std::filesystem::path(path).parent_path();
-  return parse_scene(ss.str(), path, parent.empty() ? "." : parent.string(), overrides);
+  return parse_scene(text, path, parent.empty() ? "." : parent.string(), overrides);
 }
 
 }  // namespace clothmix::sim

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "clothmix/core/error.hpp"
+#include "clothmix/io/text_file.hpp"
 #include "io_test_util.hpp"
 
 namespace clothmix::io {
@@ -60,6 +61,19 @@ TEST(AtomicWrite, reports_a_missing_directory_as_io_error) {
 TEST(AtomicWrite, refuses_a_directory_as_target) {
   ScratchDir dir;
   EXPECT_THROW(atomic_write(dir.path().string(), [](std::ostream& out) { out << "x"; }), IoError);
+}
+
+TEST(ReadTextFile, returns_the_whole_content_and_names_a_missing_file) {
+  ScratchDir dir;
+  atomic_write(dir.file("scene.toml"), [](std::ostream& out) { out << "a = 1\nb = \"x\"\n"; });
+  EXPECT_EQ(read_text_file(dir.file("scene.toml"), "scene file"), "a = 1\nb = \"x\"\n");
+  try {
+    read_text_file(dir.file("missing.toml"), "recipe");
+    FAIL() << "expected IoError";
+  } catch (const IoError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing.toml"));
+    EXPECT_THAT(e.what(), HasSubstr("cannot open the recipe"));
+  }
 }
 
 }  // namespace
