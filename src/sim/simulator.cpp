@@ -104,8 +104,6 @@ ClothSimulator::StepReport ClothSimulator::step_once(double h) {
   StepReport out;
   out.cg_iterations = r.cg_iterations;
   out.cg_converged = r.cg_converged;
-  out.acceptable = r.acceptable;
-  out.problem = r.problem;
   s.resolve_self(s.x, r, h);
   out.acceptable = r.acceptable;
   out.problem = r.problem;
