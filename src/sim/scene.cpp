@@ -4,15 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <map>
 #include <numbers>
 #include <set>
-#include <sstream>
 #include <toml.hpp>
 
 #include "clothmix/core/error.hpp"
 #include "clothmix/io/motion_io.hpp"
 #include "clothmix/io/text_file.hpp"
+#include "clothmix/io/toml_table.hpp"
 #include "clothmix/mesh/grid.hpp"
 
 namespace clothmix::sim {
@@ -173,115 +172,10 @@ namespace {
 
 using TValue = toml::value;
 
-class Reader {
- public:
-  Reader(const TValue& v, std::string prefix, std::string file)
-      : v_(v), prefix_(std::move(prefix)), file_(std::move(file)) {
-    if (!v_.is_table()) fail_here(v_, "expected a table", "a TOML table");
-  }
-
-  std::string key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
-
-  [[noreturn]] void fail(const std::string& k, const TValue* at, const std::string& what,
-                         const std::string& expected) const {
-    Location loc{file_, {}, {}, key(k)};
-    if (at && at->location().line() > 0) loc.line = at->location().line();
-    throw InputError(loc, what, expected);
-  }
-  [[noreturn]] void fail_here(const TValue& at, const std::string& what,
-                              const std::string& expected) const {
-    Location loc{file_, {}, {}, prefix_};
-    if (at.location().line() > 0) loc.line = at.location().line();
-    throw InputError(loc, what, expected);
-  }
-
-  bool has(const std::string& k) const { return v_.as_table().count(k) > 0; }
-  const TValue* find(const std::string& k) {
-    used_.insert(k);
-    const auto& t = v_.as_table();
-    const auto it = t.find(k);
-    return it == t.end() ? nullptr : &it->second;
-  }
-
-  double number(const std::string& k, double def, double lo = -HUGE_VAL, double hi = HUGE_VAL) {
-    const TValue* x = find(k);
-    if (!x) return def;
-    return to_number(k, *x, lo, hi);
-  }
-  double to_number(const std::string& k, const TValue& x, double lo, double hi) const {
-    double d;
-    if (x.is_integer()) {
-      d = static_cast<double>(x.as_integer());
-    } else if (x.is_floating()) {
-      d = x.as_floating();
-    } else {
-      fail(k, &x, fmt::format("{} is a {}", key(k), toml::stringize(x.type())), "a number");
-    }
-    if (!std::isfinite(d) || d < lo || d > hi)
-      fail(k, &x, fmt::format("value {} out of range", d),
-           fmt::format("a number in [{}, {}]", lo, hi));
-    return d;
-  }
-  std::int64_t integer(const std::string& k, std::int64_t def, std::int64_t lo, std::int64_t hi) {
-    const TValue* x = find(k);
-    if (!x) return def;
-    if (!x->is_integer())
-      fail(k, x, fmt::format("{} is a {}", key(k), toml::stringize(x->type())), "an integer");
-    const auto i = x->as_integer();
-    if (i < lo || i > hi)
-      fail(k, x, fmt::format("value {} out of range", i),
-           fmt::format("an integer in [{}, {}]", lo, hi));
-    return i;
-  }
-  bool boolean(const std::string& k, bool def) {
-    const TValue* x = find(k);
-    if (!x) return def;
-    if (!x->is_boolean())
-      fail(k, x, fmt::format("{} is a {}", key(k), toml::stringize(x->type())), "true or false");
-    return x->as_boolean();
-  }
-  std::string string(const std::string& k, const std::string& def) {
-    const TValue* x = find(k);
-    if (!x) return def;
-    if (!x->is_string())
-      fail(k, x, fmt::format("{} is a {}", key(k), toml::stringize(x->type())), "a string");
-    return x->as_string().str;
-  }
-  Vec3 vec3(const std::string& k, const Vec3& def) {
-    const TValue* x = find(k);
-    if (!x) return def;
-    return to_vec3(k, *x);
-  }
-  Vec3 to_vec3(const std::string& k, const TValue& x) const {
-    if (!x.is_array() || x.as_array().size() != 3)
-      fail(k, &x, fmt::format("{} is not a 3-vector", key(k)), "an array of 3 numbers [x, y, z]");
-    Vec3 r;
-    for (int i = 0; i < 3; ++i)
-      r(i) = to_number(k, x.as_array()[static_cast<std::size_t>(i)], -HUGE_VAL, HUGE_VAL);
-    return r;
-  }
-  /// Rejects keys that were never asked for.
-  void finish(const std::string& allowed_hint) const {
-    std::vector<std::string> unknown;
-    for (const auto& [k, val] : v_.as_table())
-      if (!used_.count(k)) unknown.push_back(k);
-    if (unknown.empty()) return;
-    std::sort(unknown.begin(), unknown.end());
-    const auto& t = v_.as_table();
-    fail(unknown.front(), &t.at(unknown.front()),
-         fmt::format("unknown key '{}'", key(unknown.front())), allowed_hint);
-  }
-  const std::string& file() const { return file_; }
-
- private:
-  const TValue& v_;
-  std::string prefix_;
-  std::string file_;
-  std::set<std::string> used_;
-};
+using Reader = io::TomlTable;
 
 mesh::GridPlane parse_plane(Reader& r, const std::string& k) {
-  const std::string s = r.string(k, "XZ");
+  const std::string s = r.string_or(k, "XZ");
   if (s == "XZ" || s == "xz") return mesh::GridPlane::XZ;
   if (s == "XY" || s == "xy") return mesh::GridPlane::XY;
   r.fail(k, r.find(k), fmt::format("unknown plane '{}'", s), "\"XZ\" or \"XY\"");
@@ -326,9 +220,9 @@ PinPath parse_path(Reader& r) {
       p.keys.emplace_back(t, off);
     }
   }
-  p.amplitude = r.vec3("amplitude", Vec3::Zero());
-  p.frequency = r.number("frequency", 0.0, 0.0, 1000.0);
-  p.phase = r.number("phase", 0.0);
+  p.amplitude = r.vec3_or("amplitude", Vec3::Zero());
+  p.frequency = r.number_or("frequency", 0.0, 0.0, 1000.0);
+  p.phase = r.number_or("phase", 0.0);
   r.finish("keys, amplitude, frequency, phase");
   return p;
 }
@@ -343,31 +237,17 @@ Mat3 rotation(const Vec3& axis, double degrees) {
 
 Scene parse_scene(const std::string& toml_text, const std::string& source,
                   const std::string& base_dir, const SceneOverrides& o) {
-  TValue root;
-  try {
-    std::istringstream in(toml_text);
-    root = toml::parse(in, source);
-  } catch (const toml::syntax_error& e) {
-    Location loc{source, {}, {}, {}};
-    if (e.location().line() > 0) loc.line = e.location().line();
-    std::string msg = e.what();
-    msg = msg.substr(0, msg.find('\n'));
-    if (msg.rfind("[error] ", 0) == 0) msg = msg.substr(8);
-    throw InputError(loc, "TOML syntax error: " + msg, "a valid TOML file");
-  } catch (const toml::exception& e) {
-    throw InputError(Location{source, {}, {}, {}}, std::string("TOML error: ") + e.what(),
-                     "a valid TOML file");
-  }
+  const TValue root = io::parse_toml(toml_text, source);
 
   Scene s;
   s.source = source;
   Reader top(root, "", source);
-  s.name = top.string("name", std::filesystem::path(source).stem().string());
-  s.fps = top.number("fps", 24.0, 1e-3, 1e4);
-  s.frames = static_cast<int>(top.integer("frames", 120, 1, 1000000));
-  s.steps_per_frame = static_cast<int>(top.integer("steps_per_frame", 1, 1, 1000));
-  s.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, INT64_MAX));
-  s.gravity = top.vec3("gravity", Vec3(0, -9.81, 0));
+  s.name = top.string_or("name", std::filesystem::path(source).stem().string());
+  s.fps = top.number_or("fps", 24.0, 1e-3, 1e4);
+  s.frames = static_cast<int>(top.integer_or("frames", 120, 1, 1000000));
+  s.steps_per_frame = static_cast<int>(top.integer_or("steps_per_frame", 1, 1, 1000));
+  s.seed = static_cast<std::uint64_t>(top.integer_or("seed", 1, 0, INT64_MAX));
+  s.gravity = top.vec3_or("gravity", Vec3(0, -9.81, 0));
   if (o.frames) s.frames = *o.frames;
   if (o.steps_per_frame) s.steps_per_frame = *o.steps_per_frame;
   if (o.seed) s.seed = *o.seed;
@@ -387,11 +267,11 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     if (grid_v) {
       Reader g(*grid_v, "cloth.grid", source);
       mesh::GridOptions go;
-      go.width = g.number("width", 2.0, 1e-6, 1e6);
-      go.height = g.number("height", go.width, 1e-6, 1e6);
-      const int res = static_cast<int>(g.integer("resolution", 16, 2, 4096));
-      go.nx = static_cast<int>(g.integer("nx", res, 2, 4096));
-      go.ny = static_cast<int>(g.integer("ny", res, 2, 4096));
+      go.width = g.number_or("width", 2.0, 1e-6, 1e6);
+      go.height = g.number_or("height", go.width, 1e-6, 1e6);
+      const int res = static_cast<int>(g.integer_or("resolution", 16, 2, 4096));
+      go.nx = static_cast<int>(g.integer_or("nx", res, 2, 4096));
+      go.ny = static_cast<int>(g.integer_or("ny", res, 2, 4096));
       if (o.resolution) {
         if (*o.resolution < 2 || *o.resolution > 4096)
           throw InputError(Location{source, {}, {}, "resolution"},
@@ -399,7 +279,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
         go.nx = go.ny = *o.resolution;
       }
       go.plane = parse_plane(g, "plane");
-      go.origin = g.vec3("origin", Vec3::Zero());
+      go.origin = g.vec3_or("origin", Vec3::Zero());
       g.finish("width, height, resolution, nx, ny, plane, origin");
       s.mesh = mesh::make_grid(go);
       gi = {true, go.nx, go.ny};
@@ -414,10 +294,10 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
       if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
       s.mesh = io::read_obj(p.string());
     }
-    const double tilt = cloth.number("tilt_degrees", 0.0, -360, 360);
-    const Vec3 axis = cloth.vec3("tilt_axis", Vec3::UnitX());
-    const Vec3 translate = cloth.vec3("translate", Vec3::Zero());
-    const Vec3 vel = cloth.vec3("velocity", Vec3::Zero());
+    const double tilt = cloth.number_or("tilt_degrees", 0.0, -360, 360);
+    const Vec3 axis = cloth.vec3_or("tilt_axis", Vec3::UnitX());
+    const Vec3 translate = cloth.vec3_or("translate", Vec3::Zero());
+    const Vec3 vel = cloth.vec3_or("velocity", Vec3::Zero());
     cloth.finish("grid, obj, tilt_degrees, tilt_axis, translate, velocity");
     if (tilt != 0) {
       if (axis.norm() == 0)
@@ -441,7 +321,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     std::optional<Reader> mr;
     if (mv) {
       mr.emplace(*mv, "material", source);
-      preset = mr->string("preset", preset);
+      preset = mr->string_or("preset", preset);
     }
     if (o.material) preset = *o.material;
     try {
@@ -452,15 +332,15 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     }
     if (mr) {
       auto& m = s.material;
-      m.density = mr->number("density", m.density, 1e-6, 1e4);
-      m.stretch_stiffness = mr->number("stretch_stiffness", m.stretch_stiffness, 0, 1e9);
-      m.shear_stiffness = mr->number("shear_stiffness", m.shear_stiffness, 0, 1e9);
-      m.bend_stiffness = mr->number("bend_stiffness", m.bend_stiffness, 0, 1e3);
-      m.stretch_damping = mr->number("stretch_damping", m.stretch_damping, 0, 10);
-      m.shear_damping = mr->number("shear_damping", m.shear_damping, 0, 10);
-      m.bend_damping = mr->number("bend_damping", m.bend_damping, 0, 10);
-      m.strain_limit = mr->number("strain_limit", m.strain_limit, 0, 10);
-      m.max_strain = mr->number("max_strain", m.max_strain, 1e-6, 10);
+      m.density = mr->number_or("density", m.density, 1e-6, 1e4);
+      m.stretch_stiffness = mr->number_or("stretch_stiffness", m.stretch_stiffness, 0, 1e9);
+      m.shear_stiffness = mr->number_or("shear_stiffness", m.shear_stiffness, 0, 1e9);
+      m.bend_stiffness = mr->number_or("bend_stiffness", m.bend_stiffness, 0, 1e3);
+      m.stretch_damping = mr->number_or("stretch_damping", m.stretch_damping, 0, 10);
+      m.shear_damping = mr->number_or("shear_damping", m.shear_damping, 0, 10);
+      m.bend_damping = mr->number_or("bend_damping", m.bend_damping, 0, 10);
+      m.strain_limit = mr->number_or("strain_limit", m.strain_limit, 0, 10);
+      m.max_strain = mr->number_or("max_strain", m.max_strain, 1e-6, 10);
       mr->finish(
           "preset, density, stretch_stiffness, shear_stiffness, bend_stiffness, "
           "stretch_damping, shear_damping, bend_damping, strain_limit, max_strain");
@@ -476,8 +356,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
       Reader pr(item, pre, source);
       PinSet ps;
       std::set<int> verts;
-      const std::string side = pr.string("side", "");
-      const bool corners = pr.boolean("corners", false);
+      const std::string side = pr.string_or("side", "");
+      const bool corners = pr.boolean_or("corners", false);
       if (!side.empty()) {
         if (side != "left" && side != "right" && side != "top" && side != "bottom")
           pr.fail("side", pr.find("side"), fmt::format("unknown side '{}'", side),
@@ -497,8 +377,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
         }
       }
       if (pr.has("near")) {
-        const Vec3 c = pr.vec3("near", Vec3::Zero());
-        const double rad = pr.number("radius", 0.0, 0, 1e6);
+        const Vec3 c = pr.vec3_or("near", Vec3::Zero());
+        const double rad = pr.number_or("radius", 0.0, 0, 1e6);
         for (Index i = 0; i < s.mesh.vertex_count(); ++i)
           if ((s.mesh.V.col(i) - c).norm() <= rad) verts.insert(static_cast<int>(i));
         if (verts.empty())
@@ -526,25 +406,25 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
       const std::string pre = fmt::format("collider[{}]", idx++);
       Reader cr(item, pre, source);
       Collider c;
-      const std::string type = cr.string("type", "");
+      const std::string type = cr.string_or("type", "");
       if (type == "ground") {
         c.type = ColliderType::Ground;
-        c.height = cr.number("height", 0.0);
+        c.height = cr.number_or("height", 0.0);
       } else if (type == "sphere") {
         c.type = ColliderType::Sphere;
-        c.center = cr.vec3("center", Vec3::Zero());
-        c.radius = cr.number("radius", 0.5, 1e-6, 1e6);
+        c.center = cr.vec3_or("center", Vec3::Zero());
+        c.radius = cr.number_or("radius", 0.5, 1e-6, 1e6);
       } else if (type == "capsule") {
         c.type = ColliderType::Capsule;
-        c.center = cr.vec3("a", Vec3::Zero());
-        c.end = cr.vec3("b", Vec3::Zero());
-        c.radius = cr.number("radius", 0.1, 1e-6, 1e6);
+        c.center = cr.vec3_or("a", Vec3::Zero());
+        c.end = cr.vec3_or("b", Vec3::Zero());
+        c.radius = cr.number_or("radius", 0.1, 1e-6, 1e6);
       } else {
         cr.fail("type", cr.find("type"),
                 type.empty() ? "missing type" : fmt::format("unknown type '{}'", type),
                 "\"ground\", \"sphere\" or \"capsule\"");
       }
-      c.friction = cr.number("friction", 0.5, 0, 100);
+      c.friction = cr.number_or("friction", 0.5, 0, 100);
       cr.finish(type == "ground"   ? "type, height, friction"
                 : type == "sphere" ? "type, center, radius, friction"
                                    : "type, a, b, radius, friction");
@@ -557,15 +437,15 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
   if (const TValue* wv = top.find("wind")) {
     Reader wr(*wv, "wind", source);
     auto& w = s.wind;
-    w.velocity = wr.vec3("velocity", w.velocity);
-    w.air_density = wr.number("air_density", w.air_density, 0, 100);
-    w.drag_normal = wr.number("drag_normal", w.drag_normal, 0, 100);
-    w.drag_tangential = wr.number("drag_tangential", w.drag_tangential, 0, 100);
-    w.gust_amplitude = wr.number("gust_amplitude", w.gust_amplitude, 0, 10);
-    w.gust_frequency = wr.number("gust_frequency", w.gust_frequency, 0, 100);
-    w.turbulence = wr.number("turbulence", w.turbulence, 0, 10);
+    w.velocity = wr.vec3_or("velocity", w.velocity);
+    w.air_density = wr.number_or("air_density", w.air_density, 0, 100);
+    w.drag_normal = wr.number_or("drag_normal", w.drag_normal, 0, 100);
+    w.drag_tangential = wr.number_or("drag_tangential", w.drag_tangential, 0, 100);
+    w.gust_amplitude = wr.number_or("gust_amplitude", w.gust_amplitude, 0, 10);
+    w.gust_frequency = wr.number_or("gust_frequency", w.gust_frequency, 0, 100);
+    w.turbulence = wr.number_or("turbulence", w.turbulence, 0, 10);
     w.seed = static_cast<std::uint64_t>(
-        wr.integer("seed", static_cast<std::int64_t>(s.seed), 0, INT64_MAX));
+        wr.integer_or("seed", static_cast<std::int64_t>(s.seed), 0, INT64_MAX));
     wr.finish(
         "velocity, air_density, drag_normal, drag_tangential, gust_amplitude, gust_frequency, "
         "turbulence, seed");
@@ -576,19 +456,19 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
   if (const TValue* sv = top.find("solver")) {
     Reader sr(*sv, "solver", source);
     auto& so = s.solver;
-    so.cg_tolerance = sr.number("cg_tolerance", so.cg_tolerance, 1e-12, 1);
+    so.cg_tolerance = sr.number_or("cg_tolerance", so.cg_tolerance, 1e-12, 1);
     so.cg_max_iterations =
-        static_cast<int>(sr.integer("cg_max_iterations", so.cg_max_iterations, 1, 100000));
-    so.max_halvings = static_cast<int>(sr.integer("max_halvings", so.max_halvings, 0, 20));
-    so.thickness = sr.number("thickness", so.thickness, 0, 1);
-    so.max_speed = sr.number("max_speed", so.max_speed, 1e-6, 1e6);
+        static_cast<int>(sr.integer_or("cg_max_iterations", so.cg_max_iterations, 1, 100000));
+    so.max_halvings = static_cast<int>(sr.integer_or("max_halvings", so.max_halvings, 0, 20));
+    so.thickness = sr.number_or("thickness", so.thickness, 0, 1);
+    so.max_speed = sr.number_or("max_speed", so.max_speed, 1e-6, 1e6);
     const char* pc_default = so.preconditioner == PreconditionerType::Auto        ? "auto"
                              : so.preconditioner == PreconditionerType::Multigrid ? "multigrid"
                              : so.preconditioner == PreconditionerType::Cholesky  ? "cholesky"
                              : so.preconditioner == PreconditionerType::IncompleteCholesky
                                  ? "ichol"
                                  : "jacobi";
-    const std::string pc = sr.string("preconditioner", pc_default);
+    const std::string pc = sr.string_or("preconditioner", pc_default);
     if (pc == "auto") {
       so.preconditioner = PreconditionerType::Auto;
     } else if (pc == "multigrid") {
@@ -605,15 +485,15 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
               "\"auto\", \"multigrid\", \"cholesky\", \"jacobi\" or \"ichol\"");
     }
     so.refactor_interval =
-        static_cast<int>(sr.integer("refactor_interval", so.refactor_interval, 0, 100000));
+        static_cast<int>(sr.integer_or("refactor_interval", so.refactor_interval, 0, 100000));
     so.refactor_iterations =
-        static_cast<int>(sr.integer("refactor_iterations", so.refactor_iterations, 0, 100000));
+        static_cast<int>(sr.integer_or("refactor_iterations", so.refactor_iterations, 0, 100000));
     so.strain_limit_sweeps =
-        static_cast<int>(sr.integer("strain_limit_sweeps", so.strain_limit_sweeps, 0, 1000));
-    so.self_collision = sr.boolean("self_collision", so.self_collision);
-    so.self_thickness = sr.number("self_thickness", so.self_thickness, 1e-5, 1);
-    so.self_friction = sr.number("self_friction", so.self_friction, 0, 10);
-    so.self_sweeps = static_cast<int>(sr.integer("self_sweeps", so.self_sweeps, 1, 1000));
+        static_cast<int>(sr.integer_or("strain_limit_sweeps", so.strain_limit_sweeps, 0, 1000));
+    so.self_collision = sr.boolean_or("self_collision", so.self_collision);
+    so.self_thickness = sr.number_or("self_thickness", so.self_thickness, 1e-5, 1);
+    so.self_friction = sr.number_or("self_friction", so.self_friction, 0, 10);
+    so.self_sweeps = static_cast<int>(sr.integer_or("self_sweeps", so.self_sweeps, 1, 1000));
     sr.finish(
         "cg_tolerance, cg_max_iterations, max_halvings, thickness, max_speed, "
         "preconditioner, refactor_interval, refactor_iterations, strain_limit_sweeps, "
