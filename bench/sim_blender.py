@@ -1,7 +1,9 @@
 # Blender's cloth on clothmix's scenes, for the side-by-side benchmark (bench/sim_compare.sh).
 #   blender -b -t 1 --factory-startup --python bench/sim_blender.py -- SCENE RES FRAMES
-# SCENE is flag, drop or drape (the same geometry as scenes/*.toml); cotton preset, quality 5.
-# Prints one line: "blender SCENE RES VERTS MS_PER_FRAME P99_STRAIN_% MAX_STRAIN_%".
+# SCENE is flag, drop, drape or drape_self (the same geometry as scenes/*.toml); cotton preset,
+# quality 5. drape_self turns on Blender's cloth self-collision (its defaults: collision quality
+# 2, self friction 5) with the scene's self-collision distance (5 mm).
+# Prints one line: "blender SCENE RES VERTS MS_PER_FRAME P99_STRAIN_% MAX_STRAIN_% CPU_MS_PER_FRAME".
 import math
 import sys
 import time
@@ -19,12 +21,15 @@ sc.frame_start = 1
 sc.frame_end = frames
 
 
-def grid(width, height, n, plane):
+def grid(width, height, n, plane, centred=False):
+    # clothmix (x, y, z), Y up, is Blender (x, -z, y). centred: the object origin is the sheet's
+    # centre (so that a rotation tilts it about its centre, as the scenes' tilt_degrees does).
     me = bpy.data.meshes.new("cloth")
     verts, faces = [], []
+    du, dv = (width / 2, height / 2) if centred else (0.0, 0.0)
     for j in range(n):
         for i in range(n):
-            u, v = width * i / (n - 1), height * j / (n - 1)
+            u, v = width * i / (n - 1) - du, height * j / (n - 1) - dv
             verts.append((u, v, 0.0) if plane == "XZ" else (u, 0.0, -v))  # Blender is Z-up
     for j in range(n - 1):
         for i in range(n - 1):
@@ -57,7 +62,18 @@ elif scene_name == "drop":
     cloth.rotation_euler = (math.radians(25), math.radians(12), 0.0)
     bpy.ops.mesh.primitive_plane_add(size=20.0, location=(0, 0, 0))
     collider(bpy.context.object)
-else:  # drape
+elif scene_name == "drape_self":
+    # scenes/drape_self.toml: a 1.6 m sheet held vertically (x in [-0.8, 0.8], y from 2.45 down,
+    # z = 0.1), tilted 8 degrees about x through its centre, onto a 0.3 m sphere on the ground.
+    cloth = grid(1.6, 1.6, res, "XY", centred=True)
+    cloth.location = (0.0, -0.1, 2.45 - 0.8)
+    cloth.rotation_euler = (math.radians(8), 0.0, 0.0)
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.3, location=(0, 0, 0.3), segments=48,
+                                         ring_count=24)
+    collider(bpy.context.object)
+    bpy.ops.mesh.primitive_plane_add(size=20.0, location=(0, 0, 0))
+    collider(bpy.context.object)
+elif scene_name == "drape":
     cloth = grid(2.0, 2.0, res, "XZ")
     cloth.location = (-1.0, -1.0, 1.25)
     bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(0, 0, 0.5), segments=48,
@@ -65,6 +81,9 @@ else:  # drape
     collider(bpy.context.object)
     bpy.ops.mesh.primitive_plane_add(size=20.0, location=(0, 0, 0))
     collider(bpy.context.object)
+else:
+    sys.exit("sim_blender.py: unknown scene {!r} (expected flag, drop, drape or drape_self)"
+             .format(scene_name))
 
 mod = cloth.modifiers.new("cloth", "CLOTH")
 s = mod.settings
@@ -81,6 +100,10 @@ s.compression_damping = 5
 s.shear_damping = 5
 if scene_name == "flag":
     s.vertex_group_mass = "pin"
+if scene_name == "drape_self":
+    cs = mod.collision_settings
+    cs.use_self_collision = True
+    cs.self_distance_min = 0.005  # the scene's self_thickness
 mod.point_cache.frame_start = 1
 mod.point_cache.frame_end = frames
 

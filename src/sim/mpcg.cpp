@@ -167,6 +167,13 @@ PcgResult filtered_pcg(const Eigen::SparseMatrix<double>& A, const Eigen::Vector
 
 // ---------------------------------------------------------------------------------------------
 // Smoothed-aggregation multigrid.
+//
+// analyze() builds everything that depends only on the sparsity pattern: the aggregates of every
+// level, the block patterns of the tentative and smoothed prolongators P0 and P, of Pᵀ, of A P and
+// of the Galerkin matrices PᵀAP, and the ordering and symbolic factor of the coarsest matrix.
+// compute() then only fills values into those patterns (block Gustavson products without any
+// allocation or sorting) and factorizes the coarsest matrix numerically. All patterns are
+// structural (no value is ever dropped), so they do not depend on the values.
 
 namespace clothmix::sim {
 
@@ -174,19 +181,218 @@ namespace {
 
 using SpMat = Eigen::SparseMatrix<double>;
 
-// Block adjacency (3×3 blocks, diagonal excluded) of a 3n × 3n column-major matrix.
-std::vector<std::vector<int>> block_graph(const SpMat& A) {
-  const Index n = A.cols() / 3;
-  std::vector<std::vector<int>> g(static_cast<std::size_t>(n));
-  for (Index j = 0; j < n; ++j) {
-    auto& l = g[static_cast<std::size_t>(j)];
-    for (SpMat::InnerIterator it(A, 3 * j); it; ++it) {
-      const int i = static_cast<int>(it.row() / 3);
-      if (i != j && (l.empty() || l.back() != i)) l.push_back(i);
+/// `a` itself when it is compressed, else a compressed copy kept in `storage`.
+const SpMat& compressed_view(const SpMat& a, SpMat& storage) {
+  if (a.isCompressed()) return a;
+  storage = a;
+  storage.makeCompressed();
+  return storage;
+}
+
+// A matrix of 3×3 blocks stored by block columns, block rows ascending within each column.
+struct Bsr {
+  int rows = 0;               // block rows
+  int cols = 0;               // block columns
+  std::vector<int> start{0};  // cols + 1 offsets into row / val
+  std::vector<int> row;       // block row of each stored block
+  std::vector<Mat3> val;      // the blocks
+};
+
+// y = A x.
+void bsr_multiply(const Bsr& A, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  y.setZero(3 * static_cast<Index>(A.rows));
+  double* yp = y.data();
+  for (int j = 0; j < A.cols; ++j) {
+    const Vec3 xj = x.segment<3>(3 * static_cast<Index>(j));
+    for (int q = A.start[static_cast<std::size_t>(j)]; q < A.start[static_cast<std::size_t>(j) + 1];
+         ++q) {
+      const Mat3& b = A.val[static_cast<std::size_t>(q)];
+      double* yi = yp + 3 * static_cast<Index>(A.row[static_cast<std::size_t>(q)]);
+      yi[0] += b(0, 0) * xj(0) + b(0, 1) * xj(1) + b(0, 2) * xj(2);
+      yi[1] += b(1, 0) * xj(0) + b(1, 1) * xj(1) + b(1, 2) * xj(2);
+      yi[2] += b(2, 0) * xj(0) + b(2, 1) * xj(1) + b(2, 2) * xj(2);
     }
-    std::sort(l.begin(), l.end());
-    l.erase(std::unique(l.begin(), l.end()), l.end());
   }
+}
+
+// y += A x.
+void bsr_multiply_add(const Bsr& A, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  for (int j = 0; j < A.cols; ++j) {
+    const Vec3 xj = x.segment<3>(3 * static_cast<Index>(j));
+    for (int q = A.start[static_cast<std::size_t>(j)]; q < A.start[static_cast<std::size_t>(j) + 1];
+         ++q)
+      y.segment<3>(3 * static_cast<Index>(A.row[static_cast<std::size_t>(q)])).noalias() +=
+          A.val[static_cast<std::size_t>(q)] * xj;
+  }
+}
+
+// y = Aᵀ x.
+void bsr_multiply_transpose(const Bsr& A, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  y.resize(3 * static_cast<Index>(A.cols));
+  for (int j = 0; j < A.cols; ++j) {
+    Vec3 s = Vec3::Zero();
+    for (int q = A.start[static_cast<std::size_t>(j)]; q < A.start[static_cast<std::size_t>(j) + 1];
+         ++q)
+      s.noalias() += A.val[static_cast<std::size_t>(q)].transpose() *
+                     x.segment<3>(3 * static_cast<Index>(A.row[static_cast<std::size_t>(q)]));
+    y.segment<3>(3 * static_cast<Index>(j)) = s;
+  }
+}
+
+// The block pattern of C = A B (values zero). `mark`: scratch.
+Bsr product_pattern(const Bsr& A, const Bsr& B, std::vector<int>& mark) {
+  Bsr C;
+  C.rows = A.rows;
+  C.cols = B.cols;
+  C.start.assign(static_cast<std::size_t>(B.cols) + 1, 0);
+  mark.assign(static_cast<std::size_t>(A.rows), -1);
+  std::vector<int> col;
+  for (int b = 0; b < B.cols; ++b) {
+    col.clear();
+    for (int q = B.start[static_cast<std::size_t>(b)]; q < B.start[static_cast<std::size_t>(b) + 1];
+         ++q) {
+      const int k = B.row[static_cast<std::size_t>(q)];
+      for (int p = A.start[static_cast<std::size_t>(k)];
+           p < A.start[static_cast<std::size_t>(k) + 1]; ++p) {
+        const int i = A.row[static_cast<std::size_t>(p)];
+        if (mark[static_cast<std::size_t>(i)] != b) {
+          mark[static_cast<std::size_t>(i)] = b;
+          col.push_back(i);
+        }
+      }
+    }
+    std::sort(col.begin(), col.end());
+    C.row.insert(C.row.end(), col.begin(), col.end());
+    C.start[static_cast<std::size_t>(b) + 1] = static_cast<int>(C.row.size());
+  }
+  C.val.assign(C.row.size(), Mat3::Zero());
+  return C;
+}
+
+// The values of C = A B on C's pattern (product_pattern(A, B)). `pos`: scratch of A.rows.
+void product_values(const Bsr& A, const Bsr& B, Bsr& C, std::vector<int>& pos) {
+  pos.resize(static_cast<std::size_t>(A.rows));
+  for (int b = 0; b < B.cols; ++b) {
+    for (int q = C.start[static_cast<std::size_t>(b)]; q < C.start[static_cast<std::size_t>(b) + 1];
+         ++q) {
+      pos[static_cast<std::size_t>(C.row[static_cast<std::size_t>(q)])] = q;
+      C.val[static_cast<std::size_t>(q)].setZero();
+    }
+    for (int q = B.start[static_cast<std::size_t>(b)]; q < B.start[static_cast<std::size_t>(b) + 1];
+         ++q) {
+      const Mat3& bkb = B.val[static_cast<std::size_t>(q)];
+      const int k = B.row[static_cast<std::size_t>(q)];
+      for (int p = A.start[static_cast<std::size_t>(k)];
+           p < A.start[static_cast<std::size_t>(k) + 1]; ++p)
+        C.val[static_cast<std::size_t>(
+                  pos[static_cast<std::size_t>(A.row[static_cast<std::size_t>(p)])])]
+            .noalias() += A.val[static_cast<std::size_t>(p)] * bkb;
+    }
+  }
+}
+
+// The block pattern of Aᵀ; perm[q] is the slot of A's block q in it (its value is A.val[q]ᵀ).
+Bsr transpose_pattern(const Bsr& A, std::vector<int>& perm) {
+  Bsr T;
+  T.rows = A.cols;
+  T.cols = A.rows;
+  T.start.assign(static_cast<std::size_t>(A.rows) + 1, 0);
+  for (int r : A.row) ++T.start[static_cast<std::size_t>(r) + 1];
+  for (std::size_t i = 1; i < T.start.size(); ++i) T.start[i] += T.start[i - 1];
+  std::vector<int> next(T.start.begin(), T.start.end() - 1);
+  T.row.resize(A.row.size());
+  perm.resize(A.row.size());
+  for (int j = 0; j < A.cols; ++j)
+    for (int q = A.start[static_cast<std::size_t>(j)]; q < A.start[static_cast<std::size_t>(j) + 1];
+         ++q) {
+      const int d = next[static_cast<std::size_t>(A.row[static_cast<std::size_t>(q)])]++;
+      T.row[static_cast<std::size_t>(d)] = j;
+      perm[static_cast<std::size_t>(q)] = d;
+    }
+  T.val.assign(T.row.size(), Mat3::Zero());
+  return T;
+}
+
+// The 3×3 block pattern of a compressed 3n × 3n matrix; slot[q] is where its stored scalar q goes
+// in the block values (9 · block + 3 · column + row, column-major blocks).
+Bsr block_pattern(const SpMat& A, std::vector<int>& slot) {
+  const int n = static_cast<int>(A.cols() / 3);
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  Bsr B;
+  B.rows = static_cast<int>(A.rows() / 3);
+  B.cols = n;
+  B.start.assign(static_cast<std::size_t>(n) + 1, 0);
+  std::vector<int> mark(static_cast<std::size_t>(B.rows), -1), col;
+  slot.assign(static_cast<std::size_t>(A.nonZeros()), 0);
+  for (int j = 0; j < n; ++j) {
+    col.clear();
+    for (int k = outer[3 * j]; k < outer[3 * j + 3]; ++k) {
+      const int i = inner[k] / 3;
+      if (mark[static_cast<std::size_t>(i)] != j) {
+        mark[static_cast<std::size_t>(i)] = j;
+        col.push_back(i);
+      }
+    }
+    std::sort(col.begin(), col.end());
+    const int base = static_cast<int>(B.row.size());
+    for (std::size_t p = 0; p < col.size(); ++p)
+      mark[static_cast<std::size_t>(col[p])] = -2 - (base + static_cast<int>(p));
+    for (int c = 0; c < 3; ++c)
+      for (int k = outer[3 * j + c]; k < outer[3 * j + c + 1]; ++k) {
+        const int q = -2 - mark[static_cast<std::size_t>(inner[k] / 3)];
+        slot[static_cast<std::size_t>(k)] = 9 * q + 3 * c + inner[k] % 3;
+      }
+    for (int i : col) mark[static_cast<std::size_t>(i)] = -1;
+    B.row.insert(B.row.end(), col.begin(), col.end());
+    B.start[static_cast<std::size_t>(j) + 1] = static_cast<int>(B.row.size());
+  }
+  B.val.assign(B.row.size(), Mat3::Zero());
+  return B;
+}
+
+// A Bsr as a scalar sparse matrix (full 3×3 blocks; the values are filled by fill_scalar).
+SpMat scalar_pattern(const Bsr& B) {
+  SpMat S(3 * static_cast<Index>(B.rows), 3 * static_cast<Index>(B.cols));
+  S.resizeNonZeros(9 * static_cast<Index>(B.row.size()));
+  int* outer = S.outerIndexPtr();
+  int* inner = S.innerIndexPtr();
+  int pos = 0;
+  for (int j = 0; j < B.cols; ++j)
+    for (int c = 0; c < 3; ++c) {
+      outer[3 * j + c] = pos;
+      for (int q = B.start[static_cast<std::size_t>(j)];
+           q < B.start[static_cast<std::size_t>(j) + 1]; ++q)
+        for (int r = 0; r < 3; ++r) inner[pos++] = 3 * B.row[static_cast<std::size_t>(q)] + r;
+    }
+  outer[3 * B.cols] = pos;
+  std::fill(S.valuePtr(), S.valuePtr() + S.nonZeros(), 0.0);
+  return S;
+}
+
+// The values of B into S = scalar_pattern(B).
+void fill_scalar(const Bsr& B, SpMat& S) {
+  double* v = S.valuePtr();
+  const int* outer = S.outerIndexPtr();
+  for (int j = 0; j < B.cols; ++j) {
+    const int b0 = B.start[static_cast<std::size_t>(j)];
+    const int len = B.start[static_cast<std::size_t>(j) + 1] - b0;
+    for (int c = 0; c < 3; ++c) {
+      double* col = v + outer[3 * j + c];
+      for (int p = 0; p < len; ++p)
+        for (int r = 0; r < 3; ++r) col[3 * p + r] = B.val[static_cast<std::size_t>(b0 + p)](r, c);
+    }
+  }
+}
+
+// Block adjacency (diagonal excluded) of a square Bsr.
+std::vector<std::vector<int>> block_graph(const Bsr& A) {
+  std::vector<std::vector<int>> g(static_cast<std::size_t>(A.cols));
+  for (int j = 0; j < A.cols; ++j)
+    for (int q = A.start[static_cast<std::size_t>(j)]; q < A.start[static_cast<std::size_t>(j) + 1];
+         ++q)
+      if (A.row[static_cast<std::size_t>(q)] != j)
+        g[static_cast<std::size_t>(j)].push_back(A.row[static_cast<std::size_t>(q)]);
   return g;
 }
 
@@ -224,38 +430,6 @@ std::vector<int> aggregate(const std::vector<std::vector<int>>& g, int& count) {
   return agg;
 }
 
-// Inverses of the 3×3 diagonal blocks; false when one is not positive definite.
-bool block_diagonal_inverse(const SpMat& A, std::vector<Mat3>& dinv) {
-  const Index n = A.cols() / 3;
-  dinv.assign(static_cast<std::size_t>(n), Mat3::Zero());
-  for (Index col = 0; col < 3 * n; ++col) {
-    const Index vi = col / 3;
-    for (SpMat::InnerIterator it(A, col); it; ++it)
-      if (it.row() / 3 == vi)
-        dinv[static_cast<std::size_t>(vi)](it.row() % 3, col % 3) = it.value();
-  }
-  for (auto& d : dinv) {
-    const Mat3 sym = 0.5 * (d + d.transpose());
-    Eigen::LLT<Mat3> llt(sym);
-    if (llt.info() != Eigen::Success) return false;
-    d = llt.solve(Mat3::Identity());
-  }
-  return true;
-}
-
-// The block-diagonal matrix of 3×3 blocks `d`.
-SpMat block_diagonal_matrix(const std::vector<Mat3>& d) {
-  const Index n = static_cast<Index>(d.size());
-  SpMat D(3 * n, 3 * n);
-  D.reserve(Eigen::VectorXi::Constant(3 * n, 3));
-  for (Index i = 0; i < n; ++i)
-    for (int c = 0; c < 3; ++c)
-      for (int r = 0; r < 3; ++r)
-        D.insert(3 * i + r, 3 * i + c) = d[static_cast<std::size_t>(i)](r, c);
-  D.makeCompressed();
-  return D;
-}
-
 void apply_blocks(const std::vector<Mat3>& d, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   y.resize(x.size());
   for (std::size_t i = 0; i < d.size(); ++i) {
@@ -268,40 +442,56 @@ void apply_blocks(const std::vector<Mat3>& d, const Eigen::VectorXd& x, Eigen::V
 
 struct BlockMultigrid::Impl {
   MultigridOptions options;
-  std::vector<int> fine_aggregates;  // from analyze()
-  int fine_count = 0;
+  bool analyzed = false;
+  bool ready = false;  // compute() succeeded
+  bool missing_diagonal = false;
+  // The analysed fine pattern (compressed), to detect a changed pattern in compute().
+  Index fine_rows = 0;
+  std::vector<int> fine_outer, fine_inner;
+  std::vector<int> fine_slot;  // scalar → block value slot of the finest level
   struct Level {
-    SpMat A;                               // 3n × 3n
+    Bsr A;                                 // this level's matrix
+    std::vector<int> diag;                 // slot of each diagonal block
     std::vector<Mat3> dinv;                // block-diagonal inverse
     double omega = 0;                      // smoothing weight 4 / (3 ρ(D⁻¹A))
-    SpMat P;                               // 3n × 3n_coarse (empty on the coarsest level)
-    bool blocks = false;                   // full 3×3 block layout: multiply block-wise
+    std::vector<int> agg;                  // aggregate of each block (not on the coarsest)
+    Bsr P0, P, Pt, AP;                     // prolongators, Pᵀ and A P (not on the coarsest)
+    std::vector<int> pt_perm;              // P's blocks in Pt
     mutable Eigen::VectorXd rhs, z, r, t;  // workspace (rhs: the restricted residual)
-    void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
-      if (blocks)
-        block_multiply(A, x, y);
-      else
-        y.noalias() = A * x;
-    }
   };
   std::vector<Level> levels;
+  SpMat coarse_matrix;  // the coarsest level as a scalar matrix
   Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> coarse;
+  std::vector<int> scratch;
 
   // ρ(D⁻¹A) by a fixed number of power iterations from a fixed start (deterministic).
   static double spectral_radius(const Level& l) {
-    const Index n3 = l.A.rows();
+    const Index n3 = 3 * static_cast<Index>(l.A.cols);
     Eigen::VectorXd x(n3), y, t;
     for (Index i = 0; i < n3; ++i) x(i) = 1.0 + 0.5 * std::sin(0.7 * static_cast<double>(i));
     x.normalize();
     double rho = 1;
     for (int k = 0; k < 12; ++k) {
-      l.multiply(x, t);
+      bsr_multiply(l.A, x, t);
       apply_blocks(l.dinv, t, y);
       rho = y.norm();
       if (!(rho > 0)) return 1;
       x = y / rho;
     }
     return rho;
+  }
+
+  // Inverses of the 3×3 diagonal blocks; false when one is not positive definite.
+  static bool invert_diagonal(Level& l) {
+    l.dinv.resize(l.diag.size());
+    for (std::size_t i = 0; i < l.diag.size(); ++i) {
+      const Mat3& d = l.A.val[static_cast<std::size_t>(l.diag[i])];
+      const Mat3 sym = 0.5 * (d + d.transpose());
+      Eigen::LLT<Mat3> llt(sym);
+      if (llt.info() != Eigen::Success) return false;
+      l.dinv[i] = llt.solve(Mat3::Identity());
+    }
+    return true;
   }
 
   void cycle(std::size_t k, const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
@@ -313,20 +503,28 @@ struct BlockMultigrid::Impl {
     apply_blocks(l.dinv, r, z);
     z *= l.omega;
     for (int s = 1; s < options.smoothing_steps; ++s) smooth(l, r, z);
-    l.multiply(z, l.t);
+    bsr_multiply(l.A, z, l.t);
     l.r = r - l.t;
     const Level& c = levels[k + 1];
-    c.rhs.noalias() = l.P.transpose() * l.r;
+    bsr_multiply_transpose(l.P, l.r, c.rhs);
     cycle(k + 1, c.rhs, c.z);
-    z.noalias() += l.P * c.z;
+    bsr_multiply_add(l.P, c.z, z);
     for (int s = 0; s < options.smoothing_steps; ++s) smooth(l, r, z);
   }
 
   static void smooth(const Level& l, const Eigen::VectorXd& r, Eigen::VectorXd& z) {
-    l.multiply(z, l.t);
+    bsr_multiply(l.A, z, l.t);
     l.r = r - l.t;
     apply_blocks(l.dinv, l.r, l.t);
     z.noalias() += l.omega * l.t;
+  }
+
+  bool same_pattern(const SpMat& A) const {
+    if (!analyzed || !A.isCompressed() || A.rows() != fine_rows || A.cols() != fine_rows ||
+        A.nonZeros() != static_cast<Index>(fine_inner.size()))
+      return false;
+    return std::equal(fine_outer.begin(), fine_outer.end(), A.outerIndexPtr()) &&
+           std::equal(fine_inner.begin(), fine_inner.end(), A.innerIndexPtr());
   }
 };
 
@@ -339,65 +537,131 @@ BlockMultigrid& BlockMultigrid::operator=(BlockMultigrid&&) noexcept = default;
 
 int BlockMultigrid::levels() const { return static_cast<int>(impl_->levels.size()); }
 
-void BlockMultigrid::analyze(const Eigen::SparseMatrix<double>& A) {
-  CLOTHMIX_ASSERT(A.rows() == A.cols() && A.rows() % 3 == 0, "multigrid: 3N × 3N matrix");
-  impl_->fine_aggregates = aggregate(block_graph(A), impl_->fine_count);
-}
-
-bool BlockMultigrid::compute(const Eigen::SparseMatrix<double>& A) {
+void BlockMultigrid::analyze(const Eigen::SparseMatrix<double>& A_in) {
+  CLOTHMIX_ASSERT(A_in.rows() == A_in.cols() && A_in.rows() % 3 == 0, "multigrid: 3N × 3N matrix");
   Impl& m = *impl_;
-  if (m.fine_aggregates.empty()) analyze(A);
+  SpMat storage;
+  const SpMat& A = compressed_view(A_in, storage);
+  m.analyzed = false;
+  m.ready = false;
+  m.missing_diagonal = false;
+  m.fine_rows = A.rows();
+  m.fine_outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.cols() + 1);
+  m.fine_inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
   m.levels.clear();
   m.levels.emplace_back();
-  m.levels.back().A = A;
+  m.levels.back().A = block_pattern(A, m.fine_slot);
   for (int lev = 0;; ++lev) {
-    Impl::Level& l = m.levels.back();
-    const Index n = l.A.rows() / 3;
-    l.blocks = full_blocks(l.A);
-    if (!block_diagonal_inverse(l.A, l.dinv)) return false;
-    const bool last = n <= m.options.coarse_vertices || lev + 1 >= m.options.max_levels;
+    const std::size_t k = m.levels.size() - 1;
+    const int n = m.levels[k].A.cols;
+    {
+      Impl::Level& l = m.levels[k];
+      l.diag.assign(static_cast<std::size_t>(n), -1);
+      for (int j = 0; j < n; ++j) {
+        const auto b = l.A.row.begin() + l.A.start[static_cast<std::size_t>(j)];
+        const auto e = l.A.row.begin() + l.A.start[static_cast<std::size_t>(j) + 1];
+        const auto it = std::lower_bound(b, e, j);
+        if (it == e || *it != j)
+          m.missing_diagonal = true;  // never positive definite: compute() fails
+        else
+          l.diag[static_cast<std::size_t>(j)] = static_cast<int>(it - l.A.row.begin());
+      }
+    }
+    bool last = n <= m.options.coarse_vertices || lev + 1 >= m.options.max_levels;
     int count = 0;
     std::vector<int> agg;
     if (!last) {
-      if (lev == 0) {
-        agg = m.fine_aggregates;
-        count = m.fine_count;
-      } else {
-        agg = aggregate(block_graph(l.A), count);
-      }
+      agg = aggregate(block_graph(m.levels[k].A), count);
+      last = count >= n;
     }
-    if (last || count >= n) {
-      m.coarse.compute(l.A);
-      return m.coarse.info() == Eigen::Success;
+    if (last) {
+      if (k == 0) {
+        m.coarse_matrix = A;
+      } else {
+        m.coarse_matrix = scalar_pattern(m.levels[k].A);
+      }
+      m.coarse.analyzePattern(m.coarse_matrix);
+      break;
+    }
+    Impl::Level& l = m.levels[k];
+    l.agg = std::move(agg);
+    // Tentative prolongator: translations of each aggregate (one identity block per row).
+    l.P0.rows = n;
+    l.P0.cols = count;
+    l.P0.start.assign(static_cast<std::size_t>(count) + 1, 0);
+    for (int a : l.agg) ++l.P0.start[static_cast<std::size_t>(a) + 1];
+    for (std::size_t i = 1; i < l.P0.start.size(); ++i) l.P0.start[i] += l.P0.start[i - 1];
+    {
+      std::vector<int> next(l.P0.start.begin(), l.P0.start.end() - 1);
+      l.P0.row.resize(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i)
+        l.P0.row[static_cast<std::size_t>(
+            next[static_cast<std::size_t>(l.agg[static_cast<std::size_t>(i)])]++)] = i;
+    }
+    l.P0.val.assign(static_cast<std::size_t>(n), Mat3::Identity());
+    l.P = product_pattern(l.A, l.P0, m.scratch);  // P = P0 − ω D⁻¹ A P0 has A P0's pattern
+    l.Pt = transpose_pattern(l.P, l.pt_perm);
+    l.AP = product_pattern(l.A, l.P, m.scratch);
+    Bsr coarse = product_pattern(l.Pt, l.AP, m.scratch);
+    m.levels.emplace_back();
+    m.levels.back().A = std::move(coarse);
+  }
+  m.analyzed = true;
+}
+
+bool BlockMultigrid::compute(const Eigen::SparseMatrix<double>& A_in) {
+  Impl& m = *impl_;
+  SpMat storage;
+  const SpMat& A = compressed_view(A_in, storage);
+  if (!m.same_pattern(A)) analyze(A);
+  m.ready = false;
+  if (m.missing_diagonal) return false;
+  {
+    Bsr& f = m.levels.front().A;
+    for (auto& b : f.val) b.setZero();
+    double* fv = f.val.front().data();
+    const double* av = A.valuePtr();
+    // Mat3 is a plain column-major 3×3 of doubles; the blocks are contiguous in the vector.
+    static_assert(sizeof(Mat3) == 9 * sizeof(double));
+    for (std::size_t q = 0; q < m.fine_slot.size(); ++q) fv[m.fine_slot[q]] += av[q];
+  }
+  for (std::size_t k = 0; k < m.levels.size(); ++k) {
+    Impl::Level& l = m.levels[k];
+    if (!Impl::invert_diagonal(l)) return false;
+    if (k + 1 == m.levels.size()) {
+      if (k == 0)
+        std::copy(A.valuePtr(), A.valuePtr() + A.nonZeros(), m.coarse_matrix.valuePtr());
+      else
+        fill_scalar(l.A, m.coarse_matrix);
+      m.coarse.factorize(m.coarse_matrix);
+      m.ready = m.coarse.info() == Eigen::Success;
+      return m.ready;
     }
     // ρ(D⁻¹A): a power-iteration estimate with a margin (the damped smoother must converge for
     // the cycle to stay positive definite: ω ρ < 2).
-    const SpMat dinv_sp = block_diagonal_matrix(l.dinv);
     const double rho = 1.25 * Impl::spectral_radius(l);
     l.omega = 4.0 / (3.0 * rho);
-    // Tentative prolongator: translations of each aggregate.
-    SpMat P0(3 * n, 3 * static_cast<Index>(count));
-    P0.reserve(Eigen::VectorXi::Constant(3 * count, 3 * static_cast<int>(n / count + 8)));
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(static_cast<std::size_t>(3 * n));
-    for (Index i = 0; i < n; ++i)
-      for (int c = 0; c < 3; ++c)
-        trip.emplace_back(static_cast<int>(3 * i + c), 3 * agg[static_cast<std::size_t>(i)] + c,
-                          1.0);
-    P0.setFromTriplets(trip.begin(), trip.end());
-    // Smoothed: P = P0 − ω D⁻¹ A P0.
-    const SpMat DA_P0 = dinv_sp * SpMat(l.A * P0);
-    SpMat P = P0 - l.omega * DA_P0;
-    SpMat AP = l.A * P;
-    SpMat Ac = P.transpose() * AP;
-    l.P = std::move(P);
-    m.levels.emplace_back();
-    m.levels.back().A = std::move(Ac);
+    // Smoothed prolongator P = P0 − ω D⁻¹ A P0.
+    product_values(l.A, l.P0, l.P, m.scratch);
+    for (int a = 0; a < l.P.cols; ++a)
+      for (int q = l.P.start[static_cast<std::size_t>(a)];
+           q < l.P.start[static_cast<std::size_t>(a) + 1]; ++q) {
+        const int i = l.P.row[static_cast<std::size_t>(q)];
+        Mat3& b = l.P.val[static_cast<std::size_t>(q)];
+        b = (-l.omega * l.dinv[static_cast<std::size_t>(i)] * b).eval();
+        if (l.agg[static_cast<std::size_t>(i)] == a) b += Mat3::Identity();
+      }
+    for (std::size_t q = 0; q < l.P.val.size(); ++q)
+      l.Pt.val[static_cast<std::size_t>(l.pt_perm[q])] = l.P.val[q].transpose();
+    // Galerkin coarse matrix Pᵀ (A P).
+    product_values(l.A, l.P, l.AP, m.scratch);
+    product_values(l.Pt, l.AP, m.levels[k + 1].A, m.scratch);
   }
+  return false;  // not reached: the last level returns above
 }
 
 void BlockMultigrid::apply(const Eigen::VectorXd& r, Eigen::VectorXd& out) const {
-  CLOTHMIX_ASSERT(!impl_->levels.empty(), "multigrid: compute() first");
+  CLOTHMIX_ASSERT(impl_->ready, "multigrid: a successful compute() first");
   impl_->cycle(0, r, out);
 }
 

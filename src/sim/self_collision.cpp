@@ -260,9 +260,29 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
       const Vec3 a0 = x0.col(k[0]), b0 = x0.col(k[1]), c0 = x0.col(k[2]);
       const Vec3 n0raw = (b0 - a0).cross(c0 - a0);
       if (!(n0raw.norm() > 0)) return false;
-      const double s0 = (x0.col(i) - a0).dot(n0raw);
-      const double side = s0 >= 0 ? 1.0 : -1.0;
+      const double area0 = n0raw.norm();
+      const Vec3 n0 = n0raw / area0;
+      const Vec3 p0 = x0.col(i);
+      const double s0 = (p0 - a0).dot(n0);
       if (n0raw.dot(n1) <= 0) return false;  // the triangle turned over in one step: no side
+      // The side from the start of the step holds only if the vertex crossed the plane through
+      // the face (the relative path, linearly interpolated in the triangle's frame, pierces it
+      // within the tolerance). A vertex that passed the plane beyond the edges (a neighbour
+      // rotating about a crease) did not go through the cloth: its side is the current one.
+      double side = s1 >= 0 ? 1.0 : -1.0;
+      if ((s0 >= 0) != (s1 >= 0)) {
+        const Vec3 q0 = p0 - s0 * n0;
+        const Vec3 bary0((b0 - q0).cross(c0 - q0).dot(n0) / area0,
+                         (c0 - q0).cross(a0 - q0).dot(n0) / area0,
+                         1 - (b0 - q0).cross(c0 - q0).dot(n0) / area0 -
+                             (c0 - q0).cross(a0 - q0).dot(n0) / area0);
+        const double tau = s0 / (s0 - s1);
+        const Vec3 bx = bary0 + tau * (bary - bary0);
+        const double longest0 =
+            std::max({(b0 - a0).norm(), (c0 - b0).norm(), (a0 - c0).norm(), 1e-300});
+        const double tol0 = thick * longest0 / area0;
+        if (bx.minCoeff() >= -std::max(tol, tol0)) side = s0 >= 0 ? 1.0 : -1.0;
+      }
       gap = side * s1;
       if (gap >= thick * (1 - 1e-9)) return false;
       bary = bary.cwiseMax(0.0);

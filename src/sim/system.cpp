@@ -554,10 +554,17 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
 }
 
 int ClothSystem::limit_strain(Points& x, double limit, int sweeps) const {
+  // Sweeps stop once no edge was more than this fraction of the limit outside the band
+  // [1 − s, 1 + s] l0 (every edge outside it is still corrected): the last sweeps of a converging
+  // limiter make corrections of a few 1e-5 in strain and cost as much as the first, while an
+  // impact or a frustrated drape needs more sweeps than a fixed small cap allows. With cotton's
+  // s = 0.8 % the limiter leaves the edges within about 1.0 % when it converges.
+  constexpr double kSlack = 0.25;
   int first = 0;
   const Index ne = topo_.edges.cols();
   for (int s = 0; s < sweeps; ++s) {
     int count = 0;
+    int large = 0;
     for (Index e = 0; e < ne; ++e) {
       const int a = topo_.edges(0, e), b = topo_.edges(1, e);
       const Vec3 d = x.col(b) - x.col(a);
@@ -573,9 +580,10 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps) const {
       x.col(a) += wa * corr;
       x.col(b) -= wb * corr;
       ++count;
+      if (std::abs(l - target) > kSlack * limit * rest_lengths_(e)) ++large;
     }
     if (s == 0) first = count;
-    if (count == 0) break;
+    if (large == 0) break;
   }
   return first;
 }

@@ -183,6 +183,60 @@ TEST(BlockMultigrid, CycleIsSymmetricPositiveDefiniteAndCutsIterations) {
   EXPECT_LT((A * mgr.x - b).norm() / b.norm(), 1e-6);
 }
 
+// The hierarchy's patterns (aggregates, prolongator, Galerkin products, coarse ordering) are built
+// once by analyze(); compute() on new values of the same pattern must give exactly the cycle a
+// fresh build gives, the same bits when repeated, and a changed pattern must be re-analysed.
+TEST(BlockMultigrid, RefactorReusesTheAnalysisAndMatchesAFreshBuild) {
+  Rng rng_a(41), rng_b(42), rng_v(43);
+  const auto A1 = grid_system(20, rng_a);
+  const auto A2 = grid_system(20, rng_b);  // same pattern, other values
+  ASSERT_EQ(A1.nonZeros(), A2.nonZeros());
+  ASSERT_GT((Eigen::MatrixXd(A1) - Eigen::MatrixXd(A2)).norm(), 1e-3);
+  MultigridOptions mo;
+  mo.coarse_vertices = 30;  // three levels or more
+  const Eigen::VectorXd r = random_vector(A1.rows(), rng_v);
+
+  BlockMultigrid reused(mo);
+  reused.analyze(A1);
+  ASSERT_TRUE(reused.compute(A1));
+  EXPECT_GE(reused.levels(), 3);
+  Eigen::VectorXd z1, z2, z1_again, fresh_z2;
+  reused.apply(r, z1);
+  ASSERT_TRUE(reused.compute(A2));
+  reused.apply(r, z2);
+  BlockMultigrid fresh(mo);
+  fresh.analyze(A2);
+  ASSERT_TRUE(fresh.compute(A2));
+  fresh.apply(r, fresh_z2);
+  EXPECT_EQ(z2, fresh_z2);  // bit for bit: the analysis depends on the pattern only
+  EXPECT_GT((z1 - z2).norm(), 1e-6 * z1.norm());  // the values did change the cycle
+  ASSERT_TRUE(reused.compute(A1));
+  reused.apply(r, z1_again);
+  EXPECT_EQ(z1, z1_again);
+
+  // A matrix with another pattern is analysed again on compute().
+  Rng rng_c(44);
+  const auto A3 = grid_system(14, rng_c);
+  ASSERT_TRUE(reused.compute(A3));
+  const Eigen::VectorXd r3 = random_vector(A3.rows(), rng_v);
+  Eigen::VectorXd z3, fresh_z3;
+  reused.apply(r3, z3);
+  BlockMultigrid fresh3(mo);
+  ASSERT_TRUE(fresh3.compute(A3));
+  fresh3.apply(r3, fresh_z3);
+  EXPECT_EQ(z3, fresh_z3);
+  // The cycle still preconditions: CG converges in far fewer iterations than block-Jacobi's.
+  const PcgOptions po{1e-8, 5000};
+  const Preconditioner pre = [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+    reused.apply(x, y);
+  };
+  const auto mgr = filtered_pcg(A3, r3, Filter{}, po, nullptr, pre);
+  const auto jac = filtered_pcg(A3, r3, Filter{}, po);
+  ASSERT_TRUE(mgr.report.converged);
+  ASSERT_TRUE(jac.report.converged);
+  EXPECT_LT(3 * mgr.report.iterations, jac.report.iterations);
+}
+
 TEST(BlockMultigrid, FilteredSolveKeepsConstraintsExact) {
   Rng rng(32);
   const int g = 16, n = g * g;

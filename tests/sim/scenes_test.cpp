@@ -63,13 +63,30 @@ TEST(Scenes, FlagKeepsFlutteringAtOneStepPerFrame) {
   }
 }
 
+TEST(Scenes, DrapeStrainStaysWithinBlendersRange) {
+  // The cotton drape's p99 edge strain over its first two seconds (the impact on the sphere and
+  // the folding skirt) at most 1 %, the largest below 10 % (measured 0.81 % / 1.6 %). At 64×64
+  // the same scene measured 1.04 % before the strain limiter's sweep cap went from a fixed 64 to
+  // "until no edge is a quarter of the limit out, at most 128" (0.89 % after; bench command in
+  // docs/simulation.md); 32×32 stays within 1 % either way, so this guards the model, it does not
+  // reproduce the 64×64 figure.
+  const Scene s =
+      load_scene(kScenes + "drape.toml", SceneOverrides{.frames = 48, .resolution = 32});
+  const SimResult r = simulate(s);
+  for (const auto& f : r.frames) EXPECT_GE(f.min_collider_distance, -1e-9);
+  const auto st = strain_of(s, r);
+  EXPECT_LE(st.p99, 0.01);
+  EXPECT_LT(st.max, 0.10);
+}
+
 // DISABLED: the drape's bounding box differs by several cm between 16×16 and 32×32 (issue 3 asks
-// for a few cm). Measured at frame 120 (block-Jacobi): lower corners 0.7 cm apart, upper corners
-// 8.6 cm (x 6.3, z 5.8); with friction 0.8 on both colliders 6.1 cm / 4.0 cm. The drape has not
-// settled by then (0.8–1.4 mJ: the sheet balanced on the sphere keeps sliding), and the fold
-// pattern of the skirt (folds narrower than a 16×16 edge of 13 cm) breaks the symmetry
-// differently at each resolution. The bending energy is already per-length (3|e|²/(A0+A1)).
-// Open defect (docs/simulation.md, "Same look across resolutions").
+// for a few cm). The symmetric drape is chaotic: moving the sheet by 2 mm at the same resolution
+// changes the bounding box at frame 72–120 by 5–20 cm (docs/simulation.md, "Same look across
+// resolutions", has the measurements), so a few-cm comparison between resolutions cannot pass on
+// this scene whatever the model does. Part of the difference is a real defect: the strain limiter
+// moves vertices that static friction holds, so the drape creeps over the sphere (centroid 4–11
+// cm off the axis by frame 120); charging the limiter's moves to the friction budget removed the
+// creep (≤ 1.7 cm) but raised the 64×64 p99 strain (drop 0.93 → 1.3–2.0 %) and was not kept.
 TEST(Scenes, DISABLED_DrapeLooksTheSameAt16And32) {
   std::pair<Vec3, Vec3> box[2];
   int k = 0;

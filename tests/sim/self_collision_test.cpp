@@ -94,6 +94,32 @@ double min_self_distance_over(const Scene& s, const SimResult& r, double radius)
   return mn;
 }
 
+// A vertex that passes the triangle's plane beyond its edges (as a neighbour rotating about a
+// crease does) and ends just under the face did not go through the cloth: it is kept at the
+// thickness on the side where it is now, not thrown back over the triangle.
+TEST(SelfCollision, VertexPassingThePlaneBesideTheFaceKeepsItsSide) {
+  Triangles F(3, 2);
+  F.col(0) << 0, 1, 2;  // the obstacle, in y = 0, normal +y
+  F.col(1) << 3, 4, 5;
+  Points x0(3, 6);
+  x0.col(0) = Vec3(-1, 0, 1);
+  x0.col(1) = Vec3(1, 0, 1);
+  x0.col(2) = Vec3(0, 0, -1);
+  x0.col(3) = Vec3(0, 0.02, 3);  // above the plane, beyond the edge z = 1
+  x0.col(4) = Vec3(5, 5, 5);
+  x0.col(5) = Vec3(6, 5, 5);
+  Points x1 = x0, v1 = Points::Zero(3, 6);
+  x1.col(3) = Vec3(0, -0.002, 0.9);  // crossed y = 0 at z ≈ 1.09, now 2 mm under the face
+  Eigen::VectorXd inv = Eigen::VectorXd::Ones(6);
+  inv.head(3).setZero();
+  const double thick = 0.005;
+  const SelfCollider sc(F, inv, thick, /*friction=*/0.0, /*sweeps=*/4);
+  const auto st = sc.resolve(x0, x1, v1, 1.0 / 24);
+  EXPECT_EQ(st.pairs, 1);
+  EXPECT_NEAR(x1(1, 3), -thick, 1e-12);  // pushed down to the thickness, not up over the face
+  EXPECT_NEAR(st.max_correction, thick - 0.002, 1e-12);
+}
+
 TEST(SelfCollision, FoldingSheetKeepsItsLayersApart) {
   const Scene on = folding_sheet(true);
   const double thick = on.solver.self_thickness;

@@ -59,18 +59,25 @@ struct MultigridOptions {
 /// block-Jacobi step P = (I − ω D⁻¹A) P₀ with ω = 4 / (3 ρ(D⁻¹A)), Galerkin coarse matrices PᵀAP,
 /// symmetric damped block-Jacobi smoothing and a sparse Cholesky solve on the coarsest level. The
 /// cycle is a fixed symmetric positive-definite operator, so it preconditions CG. Cost per cycle
-/// and set-up are linear in N; the iteration count of the preconditioned CG stays nearly constant
-/// with resolution. Deterministic (no threads, fixed orders).
+/// and per compute() are linear in N (block Gustavson products into fixed patterns); the iteration
+/// count of the preconditioned CG stays nearly constant with resolution. Deterministic (no threads,
+/// fixed orders).
 class BlockMultigrid {
  public:
   explicit BlockMultigrid(const MultigridOptions& options = {});
   ~BlockMultigrid();
   BlockMultigrid(BlockMultigrid&&) noexcept;
   BlockMultigrid& operator=(BlockMultigrid&&) noexcept;
-  /// Aggregates the block graph of `A` (3N × 3N, full symmetric storage); done once per pattern.
+  /// Everything that depends only on the sparsity pattern of `A` (3N × 3N, full symmetric
+  /// storage), done once per pattern: the aggregates of every level, the block patterns of the
+  /// prolongators P₀ and P, of A P and of the Galerkin matrices PᵀAP (structural, no value is
+  /// dropped), and the ordering and symbolic factor of the coarsest matrix.
   void analyze(const Eigen::SparseMatrix<double>& A);
-  /// Builds the levels for the values of `A` (same pattern as analyze()). Returns false when a
-  /// diagonal block or the coarsest matrix is not positive definite (the cycle is then unusable).
+  /// Fills the levels for the values of `A`: ω and P = (I − ω D⁻¹A) P₀, PᵀAP into the analysed
+  /// patterns, and the coarsest matrix's numeric Cholesky factor. A pattern other than the
+  /// analysed one is analysed first. The result equals a fresh analyze() + compute() bit for bit.
+  /// Returns false when a diagonal block or the coarsest matrix is not positive definite (the
+  /// cycle is then unusable until a successful compute()).
   bool compute(const Eigen::SparseMatrix<double>& A);
   /// One V-cycle: out ≈ A⁻¹ r (3N vectors).
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& out) const;

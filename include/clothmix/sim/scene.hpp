@@ -121,8 +121,9 @@ struct SolverSettings {
   int refactor_iterations = 0;    ///< rebuild the (incomplete) Cholesky / multigrid preconditioner
                                   ///< when a solve takes more iterations (0 = automatic: 1.5 × the
                                   ///< first solve's after the last rebuild, plus 2)
-  int strain_limit_sweeps = 64;   ///< Gauss–Seidel sweeps of the strain limiter per step (it
-                                  ///< stops early once no edge is out of range)
+  int strain_limit_sweeps = 128;  ///< Gauss–Seidel sweeps of the strain limiter per step at most
+                                  ///< (it stops once no edge is more than a quarter of the limit
+                                  ///< out of range)
   bool self_collision = false;    ///< vertex–triangle proximity repulsion within the cloth
                                   ///< (self_collision.hpp), after every accepted step
   double self_thickness = 0.005;  ///< separation kept between a vertex and a non-incident

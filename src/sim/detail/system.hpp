@@ -57,8 +57,9 @@ class ClothSystem {
   /// Strain limiting (Provot 1995; Bridson et al. 2002): Gauss–Seidel sweeps that shorten every
   /// edge stretched beyond (1 + limit) l0, moving vertices in inverse proportion to their mass
   /// (pinned vertices do not move); edges compressed below (1 − limit) l0 are lengthened likewise
-  /// (cloth buckles rather than compresses). Returns the number of edges corrected in the first
-  /// sweep.
+  /// (cloth buckles rather than compresses). Stops after `sweeps` sweeps or once no edge is more
+  /// than a quarter of the limit outside the band. Returns the number of edges corrected in the
+  /// first sweep.
   int limit_strain(Points& x, double limit, int sweeps) const;
 
   double max_strain(const Points& x) const;

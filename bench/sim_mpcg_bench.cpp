@@ -1,0 +1,133 @@
+// Set-up and apply cost of the CG preconditioners on a real cloth system: the flag scene's matrix
+// A = M − h ∂f/∂v − h² ∂f/∂x at N×N vertices (h = 1/24 s, a seeded perturbation of the rest pose
+// so that stretch terms are active). Google Benchmark:
+//   build/<dir>/bench/clothmix_sim_mpcg_bench --benchmark_counters_tabular=true
+// MultigridRefactor is what every preconditioner refresh of the simulator costs (the pattern is
+// analysed once per run); MultigridFullBuild adds the analysis (the first refresh).
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "clothmix/core/rng.hpp"
+#include "clothmix/sim/mpcg.hpp"
+#include "clothmix/sim/scene.hpp"
+#include "sim/detail/system.hpp"
+
+namespace {
+
+using namespace clothmix;
+
+struct ClothMatrix {
+  Eigen::SparseMatrix<double> A;
+  Eigen::VectorXd b;
+};
+
+ClothMatrix cloth_matrix(int resolution, std::uint64_t seed = 3) {
+  sim::SceneOverrides o;
+  o.resolution = resolution;
+  const sim::Scene scene =
+      sim::load_scene(std::string(CLOTHMIX_SOURCE_DIR) + "/scenes/flag.toml", o);
+  const sim::detail::ClothSystem sys(scene);
+  Rng rng(seed);
+  Points x = sys.pinned_start_positions();
+  const double edge = 2.0 / resolution;
+  for (Index i = 0; i < x.cols(); ++i)
+    x.col(i) += 0.05 * edge * Vec3(rng.normal(), rng.normal(), rng.normal());
+  const Points v = Points::Zero(3, x.cols());
+  ClothMatrix m;
+  sys.assemble(x, v, 0.0, 1.0 / 24, m.A, m.b);
+  return m;
+}
+
+void set_counters(benchmark::State& state, const Eigen::SparseMatrix<double>& A) {
+  state.counters["vertices"] = static_cast<double>(A.rows() / 3);
+}
+
+void BM_MultigridFullBuild(benchmark::State& state) {
+  const auto m = cloth_matrix(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    sim::BlockMultigrid mg;
+    mg.analyze(m.A);
+    benchmark::DoNotOptimize(mg.compute(m.A));
+  }
+  set_counters(state, m.A);
+}
+
+void BM_MultigridRefactor(benchmark::State& state) {
+  const auto m = cloth_matrix(static_cast<int>(state.range(0)));
+  const auto m2 = cloth_matrix(static_cast<int>(state.range(0)), 4);  // same pattern, new values
+  sim::BlockMultigrid mg;
+  mg.analyze(m.A);
+  bool flip = false;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(mg.compute(flip ? m2.A : m.A));
+    flip = !flip;
+  }
+  set_counters(state, m.A);
+  state.counters["levels"] = mg.levels();
+}
+
+void BM_MultigridCycle(benchmark::State& state) {
+  const auto m = cloth_matrix(static_cast<int>(state.range(0)));
+  sim::BlockMultigrid mg;
+  mg.analyze(m.A);
+  if (!mg.compute(m.A)) state.SkipWithError("multigrid set-up failed");
+  Eigen::VectorXd z;
+  for (auto _ : state) {
+    mg.apply(m.b, z);
+    benchmark::DoNotOptimize(z.data());
+  }
+  set_counters(state, m.A);
+}
+
+void BM_BlockJacobiBuild(benchmark::State& state) {
+  const auto m = cloth_matrix(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    const auto pre = sim::block_jacobi(m.A);
+    benchmark::DoNotOptimize(&pre);
+  }
+  set_counters(state, m.A);
+}
+
+// One filtered PCG solve to the simulator's tolerance (1e-2) from a zero guess.
+void BM_FilteredPcgJacobi(benchmark::State& state) {
+  const auto m = cloth_matrix(static_cast<int>(state.range(0)));
+  int iterations = 0;
+  for (auto _ : state) {
+    const auto r = sim::filtered_pcg(m.A, m.b, sim::Filter{}, sim::PcgOptions{1e-2, 500});
+    iterations = r.report.iterations;
+    benchmark::DoNotOptimize(r.x.data());
+  }
+  set_counters(state, m.A);
+  state.counters["cg_its"] = iterations;
+}
+
+void BM_FilteredPcgMultigrid(benchmark::State& state) {
+  const auto m = cloth_matrix(static_cast<int>(state.range(0)));
+  sim::BlockMultigrid mg;
+  mg.analyze(m.A);
+  if (!mg.compute(m.A)) state.SkipWithError("multigrid set-up failed");
+  const sim::Preconditioner pre = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+    mg.apply(r, z);
+  };
+  int iterations = 0;
+  for (auto _ : state) {
+    const auto r =
+        sim::filtered_pcg(m.A, m.b, sim::Filter{}, sim::PcgOptions{1e-2, 500}, nullptr, pre);
+    iterations = r.report.iterations;
+    benchmark::DoNotOptimize(r.x.data());
+  }
+  set_counters(state, m.A);
+  state.counters["cg_its"] = iterations;
+}
+
+}  // namespace
+
+BENCHMARK(BM_MultigridFullBuild)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MultigridRefactor)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MultigridCycle)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BlockJacobiBuild)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FilteredPcgJacobi)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FilteredPcgMultigrid)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
