@@ -1,14 +1,18 @@
-// clothmix FastICA against scikit-learn's on the same generated, cloth-like data (docs/ica.md).
+// clothmix FastICA against scikit-learn's on the same generated data (docs/ica.md).
 //
 //   ica_bench [--rows M] [--cols N] [--components A] [--seeds S] [--sklearn-seeds S2]
-//             [--restarts R] [--no-float32] [--dir DIR] [--python /usr/bin/python3] [--script F]
+//             [--data independent|cloth] [--restarts R] [--oracle-starts K] [--no-float32]
+//             [--dir DIR] [--python /usr/bin/python3] [--script F]
 //
-// Generates x = A_true s + noise (A hard, cloth-like sources, see cloth_like_sources; Gaussian
-// mixing into M rows), writes it to DIR/ica_x.npy (and a float32 copy), then runs clothmix (this
-// program with --child: library defaults, one run, float32 storage) and sklearn (the Python
-// script) each in its own process so that peak memory is measured per method. Prints per seed the
-// Amari index of W · A_true, the worst source match and convergence of each, then seconds, their
-// ratio, the Amari index (first, mean, worst over the seeds) and peak resident memory.
+// Generates x = A_true s + noise (A sources: `independent_sources`, separable but with poor
+// FastICA optima for some starts, the default; or the older `cloth_like_sources`, which no method
+// separates; Gaussian mixing into M rows), writes it to DIR/ica_x.npy (and a float32 copy), then
+// runs clothmix (this program with --child: library defaults, plain FastICA = one run without
+// the pairwise refinement, 3 refined restarts, float32 storage) and sklearn (the Python script),
+// each in its own process so that peak memory is measured per method. Prints whether a good
+// separation exists (the oracle line), per seed the Amari index of W · A_true, the worst source
+// match and convergence of each, then CPU seconds, their ratio, the Amari index (first, mean,
+// worst over the seeds) and peak resident memory.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -22,6 +26,9 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 #include "clothmix/core/rng.hpp"
 #include "clothmix/ica/fastica.hpp"
@@ -104,6 +111,58 @@ Eigen::MatrixXd cloth_like_sources(Index k, Index n, Rng& rng) {
   return s;
 }
 
+/// k independent sources over n frames for which a good separation exists but FastICA's fixed
+/// point has poor local optima for some starts (docs/ica.md, "Benchmark"):
+///   i % 6 == 0: sway, a sine of 15–55 cycles plus 0.3 smooth noise (sub-Gaussian; these five
+///               have nearly the same distribution),
+///   i % 6 == 1: saturated noise tanh(2.5 g) (sub-Gaussian),
+///   i % 6 == 2: cubed noise g³ (super-Gaussian),
+///   i % 6 == 3: exponentiated noise e^{1.2 g} (skewed),
+///   i % 6 == 4: sparse bursts (g − 1.5)₊² (very super-Gaussian),
+///   i % 6 == 5: weakly non-Gaussian, alternately g + 0.25 g² (slightly skewed) and
+///               sign(g) |g|^1.4 (slightly super-Gaussian),
+/// where g is Gaussian noise through a 3-frame moving average applied twice (smooth, but with
+/// enough independent samples in n frames). The rows are then symmetrically decorrelated,
+/// s ← (s sᵀ/n)^{-1/2} s, so that the true sources are exactly uncorrelated over the window and
+/// the true unmixing is an exact rotation of the whitened data.
+Eigen::MatrixXd independent_sources(Index k, Index n, Rng& rng) {
+  Eigen::MatrixXd s(k, n);
+  for (Index i = 0; i < k; ++i) {
+    const Eigen::VectorXd g = smooth_noise(n, 3, rng);
+    const double f = 15.0 + 40.0 * rng.uniform(), phi = 2 * kPi * rng.uniform();
+    const bool skewed = (i / 6) % 2 == 0;
+    for (Index j = 0; j < n; ++j) {
+      const double t = double(j) / double(n), x = g(j);
+      double v = 0;
+      switch (i % 6) {
+        case 0:
+          v = std::sin(2 * kPi * f * t + phi) + 0.3 * x;
+          break;
+        case 1:
+          v = std::tanh(2.5 * x);
+          break;
+        case 2:
+          v = x * x * x;
+          break;
+        case 3:
+          v = std::exp(1.2 * x);
+          break;
+        case 4:
+          v = x > 1.5 ? (x - 1.5) * (x - 1.5) : 0.0;
+          break;
+        default:
+          v = skewed ? x + 0.25 * x * x : (x < 0 ? -1.0 : 1.0) * std::pow(std::abs(x), 1.4);
+          break;
+      }
+      s(i, j) = v;
+    }
+    s.row(i).array() -= s.row(i).mean();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(s * s.transpose() / double(n));
+  return es.eigenvectors() * es.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() *
+         es.eigenvectors().transpose() * s;
+}
+
 /// How well the worst true source is recovered: min over true sources j of max over estimates i
 /// of |P_ij| / ‖P_i‖ (P = W A_true; ≈ the correlation of the estimate with the true source, as
 /// both are unit-variance). 1 = every source found; a pair left mixed at 45° gives ≈ 0.71.
@@ -177,6 +236,54 @@ std::string get(const std::map<std::string, std::string>& a, const std::string& 
   return it == a.end() ? def : it->second;
 }
 
+/// Does a good separation exist? Prints the true unmixing seen as a rotation of the whitened
+/// data (its Amari index and worst match only measure whitening and noise), where plain FastICA
+/// started from it converges (the sample optimum next to the truth), and the best of `starts`
+/// plain random starts by total negentropy.
+void oracle(const Eigen::MatrixXd& x, const Eigen::MatrixXd& a_true, int k, int starts) {
+  ica::WhitenOptions wo;
+  wo.components = k;
+  const ica::Whitening wh = ica::whiten(x, wo);
+  const double sqrt_n = std::sqrt(double(wh.z.cols()));
+  // z ≈ M s with M = √N Σ⁻¹ Uᵀ A_true (orthogonal up to noise), so s ≈ Mᵀ z: R = polar(Mᵀ).
+  const Eigen::MatrixXd mt =
+      ((sqrt_n * wh.singular.cwiseInverse()).asDiagonal() * (wh.basis.transpose() * a_true))
+          .transpose();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(mt, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::MatrixXd r_true = svd.matrixU() * svd.matrixV().transpose();
+  auto unmix = [&](const Eigen::MatrixXd& r) {
+    return Eigen::MatrixXd(r * (sqrt_n * wh.singular.cwiseInverse()).asDiagonal() *
+                           wh.basis.transpose() * a_true);
+  };
+  ica::IcaOptions o;
+  o.components = k;
+  o.restarts = 1;
+  o.refine = false;
+  o.init = ica::InitMode::Given;
+  o.w_init = r_true;
+  ica::IcaReport rep;
+  const Eigen::MatrixXd from_truth = ica::fastica_rotation(wh.z, o, rep);
+  double best_neg = -1;
+  Eigen::MatrixXd best;
+  o.init = ica::InitMode::Random;
+  for (int sd = 1; sd <= starts; ++sd) {
+    o.seed = std::uint64_t(1000 + sd);
+    ica::IcaReport rr;
+    const Eigen::MatrixXd w = ica::fastica_rotation(wh.z, o, rr);
+    if (rr.runs[0].total_negentropy > best_neg) {
+      best_neg = rr.runs[0].total_negentropy;
+      best = w;
+    }
+  }
+  const Eigen::MatrixXd pt = unmix(r_true), pf = unmix(from_truth), pb = unmix(best);
+  std::printf(
+      "ORACLE truth_amari=%.5f truth_match=%.3f from_truth_amari=%.5f from_truth_match=%.3f "
+      "from_truth_negentropy=%.6f best_of=%d best_amari=%.5f best_match=%.3f "
+      "best_negentropy=%.6f\n",
+      ica::amari_index(pt), worst_match(pt), ica::amari_index(pf), worst_match(pf),
+      rep.runs[0].total_negentropy, starts, ica::amari_index(pb), worst_match(pb), best_neg);
+}
+
 /// Child: decompose DATA for seeds 1..S, print one SEED line per seed and one RESULT line.
 int child(const std::map<std::string, std::string>& a) {
   const Eigen::MatrixXd a_true = clothmix::io::read_npy_matrix(get(a, "--a-true", ""));
@@ -200,6 +307,9 @@ int child(const std::map<std::string, std::string>& a) {
     o.components = k;
     o.seed = std::uint64_t(seed);
     if (a.count("--restarts")) o.restarts = std::stoi(get(a, "--restarts", "1"));
+    if (a.count("--refine")) o.refine = get(a, "--refine", "1") == "1";
+    if (a.count("--refine-tol")) o.refine_tolerance = std::stod(get(a, "--refine-tol", "0"));
+    if (a.count("--refine-angles")) o.refine_angles = std::stoi(get(a, "--refine-angles", "16"));
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = cpu_seconds();
     const ica::IcaModel m = f32 ? ica::decompose(xf, o) : ica::decompose(x, o);
@@ -213,33 +323,37 @@ int child(const std::map<std::string, std::string>& a) {
     restarts_used = std::max(restarts_used, int(r.runs.size()));
     std::printf(
         "SEED seed=%d amari=%.5f match=%.3f converged=%d iterations=%d change=%.2e runs=%zu "
-        "disagree=%d unstable=%zu seconds=%.4f\n",
+        "disagree=%d unstable=%zu rotated=%d gain=%.2e seconds=%.4f cpu=%.4f\n",
         seed, amaris.back(), worst_match(p), int(r.converged), r.iterations, r.final_change,
-        r.runs.size(), int(r.restarts_disagree), r.unstable_components.size(), times.back());
+        r.runs.size(), int(r.restarts_disagree), r.unstable_components.size(),
+        r.refine.pairs_rotated, r.refine.gain, times.back(), cpus.back());
     if (seed == 1) {
       whiten_s = r.seconds_whiten;
       ica_s = r.seconds_fastica;
       route = r.whitening_route;
     }
   }
+  if (a.count("--oracle") && !f32) oracle(x, a_true, k, std::stoi(get(a, "--oracle", "20")));
   std::size_t worst = 0;
-  double mean = 0, amari_mean = 0;
+  double mean = 0, amari_mean = 0, cpu_mean = 0;
   for (std::size_t i = 0; i < amaris.size(); ++i) {
     if (amaris[i] > amaris[worst]) worst = i;
     mean += times[i] / double(times.size());
+    cpu_mean += cpus[i] / double(cpus.size());
     amari_mean += amaris[i] / double(amaris.size());
   }
   std::printf(
-      "RESULT cpu_first=%.4f seconds_first=%.4f seconds_mean=%.4f amari_first=%.5f "
+      "RESULT cpu_mean=%.4f cpu_first=%.4f seconds_first=%.4f seconds_mean=%.4f amari_first=%.5f "
       "amari_mean=%.5f amari_worst=%.5f worst_seed=%zu converged_all=%d peak_mb=%.1f "
       "whiten=%.4f fastica=%.4f route=%s disagree=%d runs=%d\n",
-      cpus[0], times[0], mean, amaris[0], amari_mean, amaris[worst], worst + 1, int(all_converged),
-      peak_mb(), whiten_s, ica_s, route.c_str(), int(any_disagree), restarts_used);
+      cpu_mean, cpus[0], times[0], mean, amaris[0], amari_mean, amaris[worst], worst + 1,
+      int(all_converged), peak_mb(), whiten_s, ica_s, route.c_str(), int(any_disagree),
+      restarts_used);
   return 0;
 }
 
 struct ChildOutput {
-  std::map<std::string, std::string> result;
+  std::map<std::string, std::string> result, oracle;
   std::vector<std::map<std::string, std::string>> seeds;
 };
 
@@ -265,6 +379,7 @@ ChildOutput run_and_parse(const std::string& cmd) {
     const std::string s(line);
     if (s.rfind("RESULT ", 0) == 0) out.result = parse_fields(s, 7);
     if (s.rfind("SEED ", 0) == 0) out.seeds.push_back(parse_fields(s, 5));
+    if (s.rfind("ORACLE ", 0) == 0) out.oracle = parse_fields(s, 7);
   }
   pclose(p);
   return out;
@@ -287,7 +402,13 @@ int main(int argc, char** argv) {
       get(a, "--script", std::string(CLOTHMIX_SOURCE_DIR) + "/bench/ica_sklearn.py");
 
   Rng rng(2024);
-  const Eigen::MatrixXd s = cloth_like_sources(k, n, rng);
+  const std::string data = get(a, "--data", "independent");
+  if (data != "independent" && data != "cloth") {
+    std::fprintf(stderr, "--data %s: expected independent or cloth\n", data.c_str());
+    return 2;
+  }
+  const Eigen::MatrixXd s =
+      data == "cloth" ? cloth_like_sources(k, n, rng) : independent_sources(k, n, rng);
   Eigen::MatrixXd a_true(m, k);
   for (Index j = 0; j < k; ++j)
     for (Index i = 0; i < m; ++i) a_true(i, j) = rng.normal() * 0.01;
@@ -300,18 +421,22 @@ int main(int argc, char** argv) {
   if (!no_f32) clothmix::io::write_npy_matrix(x32path, x.transpose(), true);
   clothmix::io::write_npy_matrix(apath, a_true);
   x.resize(0, 0);
-  std::printf("data: %ld x %ld, %d sources/components, written to %s\n", long(m), long(n), k,
-              xpath.c_str());
+  std::printf("data: %s sources, %ld x %ld, %d sources/components, written to %s\n", data.c_str(),
+              long(m), long(n), k, xpath.c_str());
 
   const std::string self = argv[0];
   std::string common = " --a-true " + apath + " --components " + std::to_string(k) + " --seeds " +
                        std::to_string(seeds) + " --cols " + std::to_string(n);
   if (a.count("--restarts")) common += " --restarts " + get(a, "--restarts", "1");
-  auto ours = run_and_parse(self + " --child " + xpath + common);
-  // One FastICA run, the same work as one sklearn fit (unless --restarts was given).
-  ChildOutput ours1;
-  if (!a.count("--restarts"))
-    ours1 = run_and_parse(self + " --child " + xpath + common + " --restarts 1");
+  auto ours = run_and_parse(self + " --child " + xpath + common + " --oracle " +
+                            get(a, "--oracle-starts", "20"));
+  // Plain FastICA: one run, no refinement, the same work as one sklearn fit; and 3 restarts,
+  // each refined (unless --restarts was given).
+  ChildOutput ours1, ours3;
+  if (!a.count("--restarts")) {
+    ours1 = run_and_parse(self + " --child " + xpath + common + " --restarts 1 --refine 0");
+    ours3 = run_and_parse(self + " --child " + xpath + common + " --restarts 3");
+  }
   ChildOutput ours32;
   if (!no_f32) ours32 = run_and_parse(self + " --child " + x32path + common + " --float32");
   auto sk = run_and_parse("OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 " + python + " " + script +
@@ -331,47 +456,72 @@ int main(int argc, char** argv) {
                   sd["seed"].c_str(), sd["amari"].c_str(), sd["match"].c_str(),
                   sd["converged"].c_str(), sd["iterations"].c_str());
       if (sd.count("runs"))
-        std::printf("  runs %s  restarts disagree %s  unstable components %s", sd["runs"].c_str(),
-                    sd["disagree"].c_str(), sd["unstable"].c_str());
+        std::printf("  runs %s  disagree %s  unstable %s  pairs rotated %s  gain %s  cpu %s",
+                    sd["runs"].c_str(), sd["disagree"].c_str(), sd["unstable"].c_str(),
+                    sd["rotated"].c_str(), sd["gain"].c_str(), sd["cpu"].c_str());
       std::printf("\n");
     }
   };
-  show_seeds("clothmix (double)", ours);
-  show_seeds("clothmix (1 run)", ours1);
+  if (!ours.oracle.empty())
+    std::printf(
+        "separable? true unmixing as a rotation: amari %s match %s; plain FastICA from it: "
+        "amari %s match %s (negentropy %s); best of %s plain starts by negentropy: amari %s "
+        "match %s (negentropy %s)\n",
+        ours.oracle["truth_amari"].c_str(), ours.oracle["truth_match"].c_str(),
+        ours.oracle["from_truth_amari"].c_str(), ours.oracle["from_truth_match"].c_str(),
+        ours.oracle["from_truth_negentropy"].c_str(), ours.oracle["best_of"].c_str(),
+        ours.oracle["best_amari"].c_str(), ours.oracle["best_match"].c_str(),
+        ours.oracle["best_negentropy"].c_str());
+  show_seeds("clothmix default", ours);
+  show_seeds("clothmix plain", ours1);
+  show_seeds("clothmix 3 restarts", ours3);
   show_seeds("sklearn FastICA", sk);
+  auto worst_of = [](ChildOutput& r) {
+    double w = 1;
+    for (auto& sd : r.seeds)
+      if (!sd["match"].empty()) w = std::min(w, std::stod(sd["match"]));
+    return w;
+  };
+  std::printf("worst match over the seeds: default %.3f", worst_of(ours));
+  if (!ours1.seeds.empty()) std::printf(", plain %.3f", worst_of(ours1));
+  if (!ours3.seeds.empty()) std::printf(", 3 restarts %.3f", worst_of(ours3));
+  std::printf(", sklearn %.3f\n", worst_of(sk));
   auto show = [](const char* name, std::map<std::string, std::string>& r) {
     std::printf(
-        "%-20s cpu %8s s  wall %8s s (mean %8s)  amari first %8s mean %8s worst %8s (seed %s)  "
+        "%-20s cpu mean %8s s, first %8s s  wall %8s s (mean %8s)  amari first %8s mean %8s worst "
+        "%8s (seed %s)  "
         "converged %s  peak %8s MB",
-        name, r["cpu_first"].c_str(), r["seconds_first"].c_str(), r["seconds_mean"].c_str(),
-        r["amari_first"].c_str(), r["amari_mean"].c_str(), r["amari_worst"].c_str(),
-        r["worst_seed"].c_str(), r["converged_all"].c_str(), r["peak_mb"].c_str());
+        name, r["cpu_mean"].c_str(), r["cpu_first"].c_str(), r["seconds_first"].c_str(),
+        r["seconds_mean"].c_str(), r["amari_first"].c_str(), r["amari_mean"].c_str(),
+        r["amari_worst"].c_str(), r["worst_seed"].c_str(), r["converged_all"].c_str(),
+        r["peak_mb"].c_str());
     if (r.count("route"))
       std::printf("  [whiten %s s, fastica %s s, %s, restarts disagree %s]", r["whiten"].c_str(),
                   r["fastica"].c_str(), r["route"].c_str(), r["disagree"].c_str());
     std::printf("\n");
   };
-  show("clothmix (double)", ours.result);
-  if (!ours1.result.empty()) show("clothmix (1 run)", ours1.result);
+  show("clothmix default", ours.result);
+  if (!ours1.result.empty()) show("clothmix plain", ours1.result);
+  if (!ours3.result.empty()) show("clothmix 3 restarts", ours3.result);
   if (!no_f32) show("clothmix (float32)", ours32.result);
   show("sklearn FastICA", sk.result);
   auto num = [](std::map<std::string, std::string>& r, const char* key) {
     return r[key].empty() ? 0.0 : std::stod(r[key]);
   };
-  if (num(ours.result, "cpu_first") > 0 && num(sk.result, "cpu_first") > 0) {
-    std::printf("speed-up vs sklearn, first seed, CPU time (wall): double %.1fx (%.1fx)",
-                num(sk.result, "cpu_first") / num(ours.result, "cpu_first"),
-                num(sk.result, "seconds_first") / num(ours.result, "seconds_first"));
-    if (num(ours32.result, "cpu_first") > 0)
-      std::printf(", float32 %.1fx (%.1fx)",
-                  num(sk.result, "cpu_first") / num(ours32.result, "cpu_first"),
-                  num(sk.result, "seconds_first") / num(ours32.result, "seconds_first"));
-    if (num(ours1.result, "cpu_first") > 0)
-      std::printf(", one run %.1fx (%.1fx)",
-                  num(sk.result, "cpu_first") / num(ours1.result, "cpu_first"),
-                  num(sk.result, "seconds_first") / num(ours1.result, "seconds_first"));
-    std::printf("\n");
-  }
+  // CPU time, mean over the seeds (each process is single-threaded; wall time in brackets).
+  auto ratio = [&](const char* name, ChildOutput& r) {
+    if (num(r.result, "cpu_mean") > 0 && num(sk.result, "cpu_mean") > 0)
+      std::printf("  %s %.1fx (wall %.1fx)", name,
+                  num(sk.result, "cpu_mean") / num(r.result, "cpu_mean"),
+                  num(sk.result, "seconds_mean") / num(r.result, "seconds_mean"));
+  };
+  std::printf("speed-up vs sklearn, CPU time mean over the seeds:");
+  ratio("default", ours);
+  ratio("plain", ours1);
+  ratio("3 restarts", ours3);
+  ratio("float32", ours32);
+  std::printf("\n");
+  if (a.count("--keep")) return 0;  // leave the data files for --child runs by hand
   std::filesystem::remove(xpath);
   std::filesystem::remove(x32path);
   std::filesystem::remove(apath);

@@ -3,7 +3,7 @@
 
 usage: ica_sklearn.py DATA.npy A_TRUE.npy COMPONENTS SEEDS MAX_ITER TOL
 DATA is m x N (rows = signals, columns = samples); sklearn gets its transpose (samples x
-features). Prints a SEED line per seed and one line: RESULT cpu_first=.. seconds_first=.. seconds_mean=.. amari_first=.. amari_worst=..
+features). Prints a SEED line per seed and one line: RESULT cpu_mean=.. cpu_first=.. seconds_first=.. seconds_mean=.. amari_first=.. amari_worst=..
 worst_seed=.. converged_all=.. peak_mb=..  Run single-threaded: OPENBLAS_NUM_THREADS=1.
 """
 import os
@@ -61,7 +61,7 @@ def main():
               flush=True)
     worst = int(np.argmax(amaris))
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    print(f"RESULT cpu_first={cpus[0]:.4f} seconds_first={times[0]:.4f} seconds_mean={np.mean(times):.4f} "
+    print(f"RESULT cpu_mean={np.mean(cpus):.4f} cpu_first={cpus[0]:.4f} seconds_first={times[0]:.4f} seconds_mean={np.mean(times):.4f} "
           f"amari_first={amaris[0]:.5f} amari_mean={np.mean(amaris):.5f} amari_worst={amaris[worst]:.5f} worst_seed={worst + 1} "
           f"converged_all={int(all(converged))} peak_mb={peak_mb:.1f}", flush=True)
 

@@ -1,6 +1,7 @@
 // clothmix ica: Decompose a matrix (rows = signals, columns = samples) by FastICA (METHOD.md §3).
 //   clothmix ica IN.npy (-k K | --variance V) [--algorithm parallel|deflation]
-//                [--fun logcosh|exp|cube] [--seed S] [--restarts R] [--max-iter I] [--tol T] -o DIR
+//                [--fun logcosh|exp|cube] [--seed S] [--restarts R] [--max-iter I] [--tol T]
+//                [--no-refine] -o DIR
 // writes DIR/{mixing,unmixing,sources,mean}.npy (float64) and DIR/report.json.
 #include <fmt/core.h>
 
@@ -38,10 +39,18 @@ struct IcaArgs {
   ica::WhitenRoute route = ica::WhitenRoute::Auto;
   int power_iterations = 1;
   bool float32 = false;
+  bool no_refine = false;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+nlohmann::json refine_json(const ica::RefineStats& r) {
+  return {{"sweeps", r.sweeps},
+          {"pairs_rotated", r.pairs_rotated},
+          {"iterations", r.iterations},
+          {"negentropy_gain", r.gain}};
 }
 
 nlohmann::json report_json(const IcaArgs& args, const ica::IcaModel& model, Index rows, Index cols,
@@ -54,7 +63,8 @@ nlohmann::json report_json(const IcaArgs& args, const ica::IcaModel& model, Inde
                     {"converged", run.converged},
                     {"total_negentropy", run.total_negentropy},
                     {"amari_to_kept", run.amari_to_kept},
-                    {"reproduced_components", run.reproduced}});
+                    {"reproduced_components", run.reproduced},
+                    {"refine", refine_json(run.refine)}});
   return {
       {"input", {{"file", args.input}, {"rows", rows}, {"cols", cols}}},
       {"components", r.components},
@@ -66,6 +76,7 @@ nlohmann::json report_json(const IcaArgs& args, const ica::IcaModel& model, Inde
       {"final_change", r.final_change},
       {"converged", r.converged},
       {"negentropy", r.negentropy},
+      {"refine", refine_json(r.refine)},
       {"component_change", r.component_change},
       {"component_iterations", r.component_iterations},
       {"unconverged_components", r.unconverged_components},
@@ -120,6 +131,7 @@ void run_ica(const IcaArgs& args, const GlobalOptions& global) {
   o.tol = args.tol;
   o.route = args.route;
   o.power_iterations = args.power_iterations;
+  o.refine = !args.no_refine;
   ProgressPrinter printer(global);
   o.progress = printer.callback();
   const ica::IcaModel model =
@@ -142,9 +154,11 @@ void run_ica(const IcaArgs& args, const GlobalOptions& global) {
 
   const ica::IcaReport& r = model.report;
   if (!global.quiet) {
-    fmt::print(stderr, "ica: {} components ({} route), {:.4f} of the variance, {} iterations, {}\n",
+    fmt::print(stderr,
+               "ica: {} components ({} route), {:.4f} of the variance, {} iterations, {}; "
+               "refinement: {} pair rotations, negentropy gain {:.3g}\n",
                r.components, r.whitening_route, r.explained_variance, r.iterations,
-               r.converged ? "converged" : "NOT converged");
+               r.converged ? "converged" : "NOT converged", r.refine.pairs_rotated, r.refine.gain);
     for (const std::string& line : ica::trust_warnings(r))
       fmt::print(stderr, "ica: warning: {}\n", line);
   }
@@ -179,7 +193,7 @@ void register_ica(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(1.0, 2.0));
   cmd->add_option("--seed", args->seed, "Random seed (default 1)");
   cmd->add_option("--restarts", args->restarts,
-                  "FastICA runs; the best negentropy wins (default 3)")
+                  "FastICA runs; the best negentropy wins, the others check it (default 1)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-restarts", args->max_restarts,
                   "Add runs (up to this many in all) while some component is reproduced by no "
@@ -198,6 +212,8 @@ void register_ica(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--power-iterations", args->power_iterations,
                   "Randomized route: power iterations, ≥ 1 (default 1)")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-refine", args->no_refine,
+                "Skip the pairwise refinement of the kept run (plain FastICA, as scikit-learn)");
   cmd->add_flag("--float32", args->float32,
                 "Keep the data in float32 (half the memory; sums still in double)");
   cmd->callback([args, &global] { run_command("ica", [&] { run_ica(*args, global); }); });

@@ -41,6 +41,40 @@ struct Contrast {
     return 0;
   }
 
+  /// (1/n) Σ_k G(y_k), vectorised (y: Eigen::ArrayXd, or ArrayXf for the refinement's grid).
+  /// For logcosh, Σ log(1 + e^{−2|αy|}) is taken as the log of products of 64 factors (each in
+  /// (1, 2], so a product is ≤ 2^64, within float range too): one log per 64 samples.
+  template <typename Arr>
+  double mean_big_g(const Arr& y) const {
+    using S = typename Arr::Scalar;
+    using A = Eigen::Array<S, Eigen::Dynamic, 1>;
+    const Index n = y.size();
+    if (n == 0) return 0;
+    switch (fun) {
+      case Nonlinearity::LogCosh: {
+        const A t = (S(alpha) * y).abs();
+        const A e = S(1) + (S(-2) * t).exp();
+        constexpr Index kChunk = 64;
+        const Index full = n / kChunk * kChunk;
+        double lsum = 0;
+        if (full > 0)
+          lsum = double(Eigen::Map<const Eigen::Array<S, Eigen::Dynamic, Eigen::Dynamic>>(
+                            e.data(), kChunk, full / kChunk)
+                            .colwise()
+                            .prod()
+                            .log()
+                            .sum());
+        for (Index k = full; k < n; ++k) lsum += std::log(double(e(k)));
+        return ((double(t.sum()) + lsum) / double(n) - std::log(2.0)) / alpha;
+      }
+      case Nonlinearity::Exp:
+        return -double((S(-0.5) * y.square()).exp().sum()) / double(n);
+      case Nonlinearity::Cube:
+        return 0.25 * double(y.square().square().sum()) / double(n);
+    }
+    return 0;
+  }
+
   /// g(U) into gu and the row means of g'(U) into dg (U: k × N).
   void apply(const Eigen::MatrixXd& u, Eigen::MatrixXd& gu, Eigen::VectorXd& dg) const {
     const double inv_n = 1.0 / double(u.cols());
@@ -91,6 +125,7 @@ Eigen::MatrixXd sym_decorrelation(const Eigen::MatrixXd& w) {
 struct RunResult {
   Eigen::MatrixXd w;
   IcaRun run;
+  RefineStats refine;
   Eigen::VectorXd change;  ///< per row of w, the last change
   std::vector<int> iters;  ///< per row of w, the iterations spent
 };
@@ -188,31 +223,138 @@ Eigen::MatrixXd random_start(Index a, Rng rng) {
   return w;
 }
 
+/// Per row of s (k × N): (E G(s_i) − E G(ν))².
 Eigen::VectorXd negentropies(const Eigen::MatrixXd& s, const Contrast& c, double gauss_mean) {
   Eigen::VectorXd j(s.rows());
   for (Index i = 0; i < s.rows(); ++i) {
-    double sum = 0;
-    for (Index k = 0; k < s.cols(); ++k) sum += c.big_g(s(i, k));
-    const double d = sum / double(s.cols()) - gauss_mean;
+    const Eigen::ArrayXd row = s.row(i).transpose().array();
+    const double d = c.mean_big_g(row) - gauss_mean;
     j(i) = d * d;
   }
   return j;
 }
 
-/// The kept run: the largest total negentropy among converged runs (among all when none
-/// converged); ties keep the earlier run.
-std::size_t best_run(const std::vector<RunResult>& results) {
-  const bool any_converged = std::any_of(results.begin(), results.end(),
-                                         [](const RunResult& r) { return r.run.converged; });
-  std::size_t best = 0;
-  bool have = false;
-  for (std::size_t r = 0; r < results.size(); ++r) {
-    if (any_converged && !results[r].run.converged) continue;
-    if (!have || results[r].run.total_negentropy > results[best].run.total_negentropy) {
-      best = r;
-      have = true;
-    }
+/// Pairwise refinement of a converged parallel run (docs/ica.md, "Pairwise refinement"). A sweep
+/// visits every pair (i, j) of rows of the rotation (after the first sweep only pairs with a row
+/// rotated in the previous sweep) and evaluates, for the angles θ_k = k (π/2) / K (k < K =
+/// refine_angles), the pair's summed negentropy J(cos θ y_i + sin θ y_j) + J(−sin θ y_i +
+/// cos θ y_j) (y = W_r z; 2 K N evaluations of G, cheap because the a × N data are small). The pair
+/// is rotated to the best angle when that raises its negentropy by more than refine_tolerance
+/// (relative) — a global 1-D search, so it leaves the saddles and poor local optima where the
+/// fixed-point iteration stops. After a sweep with rotations, parallel FastICA iterations polish
+/// the rotation (same tol and max_iter); sweeps repeat until no pair improves or refine_sweeps.
+void refine_pairs(const Eigen::MatrixXd& z, RunResult& r, const Contrast& c, double gauss_mean,
+                  const IcaOptions& o, int restart) {
+  const Index a = r.w.rows();
+  if (a < 2 || o.refine_sweeps < 1) return;
+  const int kk = o.refine_angles;
+  const double step = 0.5 * 3.14159265358979323846 / double(kk);
+  // Angles θ_k for k < 2K: y(θ_{k+K}) = −sin θ_k y_i + cos θ_k y_j, the pair's second row.
+  Eigen::ArrayXd cs(2 * kk), sn(2 * kk);
+  for (int k = 0; k < 2 * kk; ++k) {
+    cs(k) = std::cos(step * k);
+    sn(k) = std::sin(step * k);
   }
+  cs(0) = 1.0, sn(0) = 0.0, cs(kk) = 0.0, sn(kk) = 1.0;
+  auto neg = [&](const auto& y) {
+    const double d = c.mean_big_g(y) - gauss_mean;
+    return d * d;
+  };
+  const double before = negentropies(r.w * z, c, gauss_mean).sum();
+  const RunResult start = r;  // restored if the polished result ends below the start
+  double level = before;      // total negentropy after the last accepted polish
+  std::vector<char> active(static_cast<std::size_t>(a), 1);
+  Eigen::ArrayXd f(2 * kk), pair(kk);
+  Eigen::ArrayXf yf;
+  const Eigen::ArrayXf csf = cs.cast<float>(), snf = sn.cast<float>();
+  for (int sweep = 1; sweep <= o.refine_sweeps; ++sweep) {
+    const Eigen::MatrixXd w_prev = r.w;          // the polished state before this sweep
+    Eigen::MatrixXd yt = (r.w * z).transpose();  // N × a: columns are the sources
+    // The grid is searched in float (4 samples per SIMD operation); the chosen rotation is then
+    // checked in double, so rounding can only miss an improvement, never accept a loss.
+    Eigen::MatrixXf ytf = yt.cast<float>();
+    Eigen::VectorXd jc(a);
+    for (Index i = 0; i < a; ++i) jc(i) = neg(yt.col(i).array());
+    Eigen::VectorXd jcf(a);
+    for (Index i = 0; i < a; ++i) jcf(i) = neg(ytf.col(i).array());
+    std::vector<char> changed(static_cast<std::size_t>(a), 0);
+    bool any = false;
+    for (Index i = 0; i < a; ++i) {
+      for (Index j = i + 1; j < a; ++j) {
+        if (!active[static_cast<std::size_t>(i)] && !active[static_cast<std::size_t>(j)]) continue;
+        const auto uf = ytf.col(i).array(), vf = ytf.col(j).array();
+        for (int k = 0; k < 2 * kk; ++k) {
+          if (k == 0 || k == kk) continue;
+          yf = csf(k) * uf + snf(k) * vf;
+          f(k) = neg(yf);
+        }
+        f(0) = jcf(i);
+        f(kk) = jcf(j);
+        for (int k = 0; k < kk; ++k) pair(k) = f(k) + f(k + kk);
+        int best = 0;
+        for (int k = 1; k < kk; ++k)
+          if (pair(k) > pair(best)) best = k;
+        if (best == 0 || !(pair(best) > pair(0) * (1.0 + o.refine_tolerance))) continue;
+        const double cb = cs(best), sb = sn(best);
+        const Eigen::ArrayXd ui = yt.col(i).array(), vj = yt.col(j).array();
+        const Eigen::ArrayXd yi = cb * ui + sb * vj, yj = -sb * ui + cb * vj;
+        const double ji = neg(yi), jj = neg(yj);
+        if (!(ji + jj > (jc(i) + jc(j)) * (1.0 + o.refine_tolerance))) continue;
+        yt.col(i).array() = yi;
+        yt.col(j).array() = yj;
+        ytf.col(i) = yt.col(i).cast<float>();
+        ytf.col(j) = yt.col(j).cast<float>();
+        const Eigen::RowVectorXd wi = r.w.row(i), wj = r.w.row(j);
+        r.w.row(i) = cb * wi + sb * wj;
+        r.w.row(j) = -sb * wi + cb * wj;
+        jc(i) = ji;
+        jc(j) = jj;
+        jcf(i) = f(best);
+        jcf(j) = f(best + kk);
+        changed[static_cast<std::size_t>(i)] = changed[static_cast<std::size_t>(j)] = 1;
+        ++r.refine.pairs_rotated;
+        any = true;
+      }
+    }
+    r.refine.sweeps = sweep;
+    cancel_check(o.progress, restart, o.restarts, o.max_iter, o.max_iter, 0.0);
+    if (!any) break;
+    RunResult p = run_parallel(z, r.w, c, o, restart);
+    r.refine.iterations += p.run.iterations;
+    const double polished = negentropies(p.w * z, c, gauss_mean).sum();
+    // The rotations lay in the basin of an optimum no better than the last one: restore the
+    // state before this sweep and stop.
+    if (!(polished > level)) {
+      r.w = w_prev;
+      break;
+    }
+    level = polished;
+    r.w = std::move(p.w);
+    r.change = std::move(p.change);
+    r.run.converged = p.run.converged;
+    r.run.final_change = p.run.final_change;
+    active = std::move(changed);
+  }
+  const double after = negentropies(r.w * z, c, gauss_mean).sum();
+  if (!(after >= before)) {
+    // The polish fell back into the old basin below the start: keep the FastICA result (the
+    // attempt is still counted in sweeps, pairs_rotated and iterations).
+    RefineStats stats = r.refine;
+    r = start;
+    r.refine = stats;
+    r.refine.gain = 0;
+    return;
+  }
+  r.refine.gain = after - before;
+}
+
+/// The kept run: the largest total negentropy, converged or not (a run can "converge" to a poor
+/// optimum while a better one still rotates a near-flat pair, see docs/ica.md); ties keep the
+/// earlier run.
+std::size_t best_run(const std::vector<RunResult>& results) {
+  std::size_t best = 0;
+  for (std::size_t r = 1; r < results.size(); ++r)
+    if (results[r].run.total_negentropy > results[best].run.total_negentropy) best = r;
   return best;
 }
 
@@ -259,6 +401,12 @@ void validate_options(const IcaOptions& o) {
   if (!(o.restart_tolerance > 0 && o.restart_tolerance < 1))
     throw UsageError(
         fmt::format("ica: restart_tolerance = {} (expected in (0, 1))", o.restart_tolerance));
+  if (o.refine_angles < 2)
+    throw UsageError(fmt::format("ica: refine_angles = {} (expected ≥ 2)", o.refine_angles));
+  if (o.refine_sweeps < 0)
+    throw UsageError(fmt::format("ica: refine_sweeps = {} (expected ≥ 0)", o.refine_sweeps));
+  if (!(o.refine_tolerance >= 0))
+    throw UsageError(fmt::format("ica: refine_tolerance = {} (expected ≥ 0)", o.refine_tolerance));
   if (o.fun == Nonlinearity::LogCosh && !(o.logcosh_alpha >= 1 && o.logcosh_alpha <= 2))
     throw UsageError(fmt::format("ica: logcosh alpha = {} (expected in [1, 2])", o.logcosh_alpha));
 }
@@ -390,6 +538,14 @@ Eigen::MatrixXd fastica_rotation(const Eigen::Ref<const Eigen::MatrixXd>& z_in, 
     // Every kept component reproduced by some other run: no need for extra runs.
     if (agreement.size() == 0 || agreement.minCoeff() >= 1.0 - o.restart_tolerance) break;
   }
+  // The pairwise refinement of the kept run only (the others serve as the agreement check).
+  if (o.refine && o.algorithm == Algorithm::Parallel && results[best].run.converged) {
+    RunResult& kr = results[best];
+    refine_pairs(z, kr, c, gauss_mean, o, int(best));
+    kr.run.refine = kr.refine;
+    kr.run.total_negentropy = negentropies(kr.w * z, c, gauss_mean).sum();
+    if (results.size() > 1) agreement = component_agreement(results, best);
+  }
   report.runs.clear();
   report.restart_max_amari = 0;
   const Eigen::MatrixXd& wk = results[best].w;
@@ -408,6 +564,7 @@ Eigen::MatrixXd fastica_rotation(const Eigen::Ref<const Eigen::MatrixXd>& z_in, 
   report.iterations = kept.run.iterations;
   report.final_change = kept.run.final_change;
   report.converged = kept.run.converged;
+  report.refine = kept.refine;
   const Eigen::VectorXd neg = negentropies(kept.w * z, c, gauss_mean);
   report.negentropy.assign(neg.data(), neg.data() + neg.size());
   report.component_change.assign(kept.change.data(), kept.change.data() + kept.change.size());

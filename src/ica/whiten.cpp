@@ -9,6 +9,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "clothmix/core/error.hpp"
 #include "clothmix/core/rng.hpp"
@@ -36,6 +37,31 @@ class CentredBlocks {
     buf = x_.middleRows(r0, nr).template cast<double>();
     buf.colwise() -= mean_.segment(r0, nr);
   }
+  /// out = Xc_b q (block b's rows × l). Double storage multiplies x directly and centres by a
+  /// rank-1 correction (no copy of the block); float storage fills `buf` (kept for
+  /// add_transposed_times).
+  void times(Index b, const Eigen::MatrixXd& q, Eigen::MatrixXd& out, Eigen::MatrixXd& buf) const {
+    const Index r0 = block_start(b), nr = block_rows(b);
+    if constexpr (std::is_same_v<Scalar, double>) {
+      out.noalias() = x_.middleRows(r0, nr) * q;
+      out.noalias() -= mean_.segment(r0, nr) * q.colwise().sum();
+    } else {
+      fill(b, buf);
+      out.noalias() = buf * q;
+    }
+  }
+  /// acc += Xc_bᵀ y, except that for double storage the centring term μ_bᵀ y is added to `corr`
+  /// (1 × l) instead; the caller subtracts it from every row of acc after the last block.
+  void add_transposed_times(Index b, const Eigen::MatrixXd& y, const Eigen::MatrixXd& buf,
+                            Eigen::MatrixXd& acc, Eigen::RowVectorXd& corr) const {
+    const Index r0 = block_start(b), nr = block_rows(b);
+    if constexpr (std::is_same_v<Scalar, double>) {
+      acc.noalias() += x_.middleRows(r0, nr).transpose() * y;
+      corr.noalias() += mean_.segment(r0, nr).transpose() * y;
+    } else {
+      acc.noalias() += buf.transpose() * y;
+    }
+  }
 
  private:
   const Eigen::Ref<const Mat>& x_;
@@ -58,14 +84,17 @@ class Progress {
   Index done_ = 0;
 };
 
+/// Row means of x, and ‖x − mean 1ᵀ‖_F² into `ss` (from the block while it is in cache).
 template <typename Scalar>
-Eigen::VectorXd row_means(const Eigen::Ref<const Eigen::Matrix<Scalar, -1, -1>>& x) {
+Eigen::VectorXd row_means(const Eigen::Ref<const Eigen::Matrix<Scalar, -1, -1>>& x, double& ss) {
   Eigen::VectorXd mean(x.rows());
   Eigen::MatrixXd buf;
+  ss = 0;
   for (Index r0 = 0; r0 < x.rows(); r0 += kBlockRows) {
     const Index nr = std::min(kBlockRows, x.rows() - r0);
     buf = x.middleRows(r0, nr).template cast<double>();
     mean.segment(r0, nr) = buf.rowwise().sum() / double(x.cols());
+    ss += (buf.colwise() - mean.segment(r0, nr)).squaredNorm();
   }
   return mean;
 }
@@ -170,28 +199,26 @@ void whiten_randomized(const CentredBlocks<Scalar>& xc, const WhitenOptions& o, 
       for (Index i = 0; i < n; ++i) omega(i, j) = rng.normal();
     Eigen::MatrixXd q = orthonormalize(omega);
     Progress progress(o.progress, (o.power_iterations + 1) * xc.blocks());
-    double ss = 0;
     // q fused passes of Z = Xcᵀ (Xc Q), each orthonormalised (subspace iteration on Xcᵀ Xc).
     for (int it = 0; it < o.power_iterations; ++it) {
       Eigen::MatrixXd zacc = Eigen::MatrixXd::Zero(n, l);
+      Eigen::RowVectorXd corr = Eigen::RowVectorXd::Zero(l);
       Eigen::MatrixXd yb;
-      ss = 0;
       for (Index b = 0; b < xc.blocks(); ++b) {
-        xc.fill(b, buf);
-        if (it == 0) ss += buf.squaredNorm();
-        yb.noalias() = buf * q;
-        zacc.noalias() += buf.transpose() * yb;
+        xc.times(b, q, yb, buf);
+        xc.add_transposed_times(b, yb, buf, zacc, corr);
         progress.step(
             fmt::format("randomized SVD, power iteration {}/{}", it + 1, o.power_iterations));
       }
-      if (it == 0) w.total_ss = ss;
+      zacc.rowwise() -= corr;
       q = orthonormalize(zacc);
     }
     // Y = Xc Q; Xc ≈ Y Qᵀ.
     y.resize(m, l);
+    Eigen::MatrixXd yb;
     for (Index b = 0; b < xc.blocks(); ++b) {
-      xc.fill(b, buf);
-      y.middleRows(xc.block_start(b), xc.block_rows(b)).noalias() = buf * q;
+      xc.times(b, q, yb, buf);
+      y.middleRows(xc.block_start(b), xc.block_rows(b)) = yb;
       progress.step("randomized SVD, projection");
     }
     // Thin SVD of Y by QR: Y = Qy R, R = Ur S Wrᵀ → Xc ≈ (Qy Ur) S (Q Wr)ᵀ.
@@ -244,7 +271,9 @@ Whitening whiten_impl(const Eigen::Ref<const Eigen::Matrix<Scalar, -1, -1>>& x,
                       const WhitenOptions& o) {
   validate(x.rows(), x.cols(), x.allFinite(), o);
   Whitening w;
-  w.mean = row_means<Scalar>(x);
+  double centred_ss = 0;
+  w.mean = row_means<Scalar>(x, centred_ss);
+  w.total_ss = centred_ss;  // the Gram and dense routes recompute it from their own sums
   CentredBlocks<Scalar> xc(x, w.mean);
   WhitenRoute route = o.route;
   if (route == WhitenRoute::Auto)

@@ -4,7 +4,7 @@
 if(CMAKE_SCRIPT_MODE_FILE)
   cmake_policy(VERSION 3.25)
   # -DEXE= -DARGS=(;-list) -DWORKDIR= -DEXPECT_CODE= [-DEXPECT_ERR=substring] [-DEXPECT_OUT=dir]
-  # [-DEXPECT_NO_OUT=dir] [-DEXPECT_COMPONENTS=n]
+  # [-DEXPECT_NO_OUT=dir] [-DEXPECT_COMPONENTS=n] [-DEXPECT_REFINED=sweeps]
   string(REPLACE "|" ";" args "${ARGS}")
   execute_process(COMMAND ${EXE} ${args} WORKING_DIRECTORY ${WORKDIR}
                   RESULT_VARIABLE code ERROR_VARIABLE err OUTPUT_VARIABLE out)
@@ -37,6 +37,12 @@ if(CMAKE_SCRIPT_MODE_FILE)
     string(JSON nunconv LENGTH "${json}" unconverged_components)
     string(JSON nunstable LENGTH "${json}" unstable_components)
     string(JSON nwarn LENGTH "${json}" warnings)
+    string(JSON rsweeps GET "${json}" refine sweeps)
+    string(JSON rgain GET "${json}" refine negentropy_gain)
+    if(DEFINED EXPECT_REFINED AND NOT rsweeps EQUAL EXPECT_REFINED)
+      message(FATAL_ERROR "report.json: refine sweeps ${rsweeps} (gain ${rgain}), "
+                          "expected ${EXPECT_REFINED}")
+    endif()
     # Converged (checked below), so nothing keeps rotating; unstable/warnings must exist.
     if(NOT nchange EQUAL k OR NOT nunconv EQUAL 0)
       message(FATAL_ERROR "report.json: component_change ${nchange} entries, "
@@ -66,11 +72,11 @@ add_test(NAME cli_ica_fixture COMMAND ica_cli_fixture ${_ica_dir})
 set_tests_properties(cli_ica_fixture PROPERTIES FIXTURES_SETUP ica_inputs)
 
 function(clothmix_ica_cli_test name)
-  cmake_parse_arguments(T "" "CODE;ERR;OUT;NO_OUT;COMPONENTS" "ARGS" ${ARGN})
+  cmake_parse_arguments(T "" "CODE;ERR;OUT;NO_OUT;COMPONENTS;REFINED" "ARGS" ${ARGN})
   string(REPLACE ";" "|" args "${T_ARGS}")
   set(defs -DEXE=$<TARGET_FILE:clothmix_cli> "-DARGS=${args}" -DWORKDIR=${_ica_dir}
            -DEXPECT_CODE=${T_CODE})
-  foreach(opt ERR OUT NO_OUT COMPONENTS)
+  foreach(opt ERR OUT NO_OUT COMPONENTS REFINED)
     if(DEFINED T_${opt})
       list(APPEND defs "-DEXPECT_${opt}=${T_${opt}}")
     endif()
@@ -80,7 +86,10 @@ function(clothmix_ica_cli_test name)
 endfunction()
 
 clothmix_ica_cli_test(writes_model_and_report
-  ARGS -q ica mixture.npy -k 5 --restarts 2 --seed 3 -o out_k CODE 0 OUT out_k COMPONENTS 5)
+  ARGS -q ica mixture.npy -k 5 --restarts 2 --seed 3 -o out_k CODE 0 OUT out_k COMPONENTS 5
+  REFINED 1)
+clothmix_ica_cli_test(no_refine_skips_the_pairwise_refinement
+  ARGS -q ica mixture.npy -k 5 --no-refine -o out_nr CODE 0 OUT out_nr COMPONENTS 5 REFINED 0)
 clothmix_ica_cli_test(chooses_components_by_variance
   ARGS -q ica mixture.npy --variance 0.9999 --algorithm deflation --fun exp -o out_v
   CODE 0 OUT out_v COMPONENTS 5)

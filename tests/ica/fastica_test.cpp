@@ -2,14 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <thread>
 #include <tuple>
 
 #include "clothmix/core/error.hpp"
+#include "clothmix/core/rng.hpp"
 #include "clothmix/ica/metrics.hpp"
 #include "ica/synthetic.hpp"
 
@@ -361,10 +364,12 @@ TEST(Trust, UnreproducedComponentsTriggerExtraRunsAndAreNamed) {
 
 TEST(Trust, WellPosedProblemNeedsNoExtraRunsAndAllComponentsAgree) {
   const Problem p = mixture();
-  IcaOptions o;  // library defaults: 3 restarts
+  IcaOptions o;  // library defaults, with 3 restarts
   o.components = 5;
+  o.restarts = 3;
   const IcaModel m = decompose(p.x, o);
   EXPECT_EQ(m.report.restarts, 3);
+  EXPECT_EQ(m.report.refine.pairs_rotated, 0);  // nothing to improve on a well-posed problem
   EXPECT_TRUE(m.report.converged);
   EXPECT_TRUE(m.report.unstable_components.empty());
   for (double c : m.report.component_agreement) EXPECT_GT(c, 0.999);
@@ -417,6 +422,101 @@ TEST(Decompose, ReportsProgressAndCancels) {
   EXPECT_GT(events, 0);
   o.progress = [](const ProgressEvent& e) { return e.stage != "fastica"; };
   EXPECT_THROW(decompose(p.x, o), Cancelled);
+}
+
+}  // namespace
+}  // namespace clothmix::ica
+
+namespace clothmix::ica {
+namespace {
+
+// A saddle of FastICA's fixed point, built exactly: two sources with the same distribution whose
+// sample is symmetric under exchanging them (s0 = [u, v], s1 = [v, u]) plus three sources
+// repeated in both halves (so the exchange symmetry survives the decorrelation). The start
+// rotates the pair by 45°: by the symmetry, that mixture is a fixed point of the parallel
+// iteration, which therefore "converges" at once with the pair unseparated (as scikit-learn does
+// from such a start).
+struct Saddle {
+  Eigen::MatrixXd z;       // 5 × 2n, white (z zᵀ / N = I), the true sources themselves
+  Eigen::MatrixXd w_init;  // the 45° start
+};
+
+Saddle exchange_symmetric_saddle(Index n, double degrees) {
+  Rng rng(31);
+  Eigen::MatrixXd s(5, 2 * n);
+  for (Index j = 0; j < n; ++j) {
+    const double u = 2.0 * rng.uniform() - 1.0, v = 2.0 * rng.uniform() - 1.0;
+    s(0, j) = u, s(0, n + j) = v;
+    s(1, j) = v, s(1, n + j) = u;
+    const double e = rng.uniform() - 0.5;
+    const double lap = (e < 0 ? 1.0 : -1.0) * std::log(1.0 - 2.0 * std::abs(e));
+    const double sine = std::sin(0.0123 * double(j * 7 % 1000));
+    const double burst = rng.uniform() < 0.05 ? 3.0 * rng.normal() : 0.0;
+    s(2, j) = s(2, n + j) = lap;
+    s(3, j) = s(3, n + j) = sine;
+    s(4, j) = s(4, n + j) = burst;
+  }
+  s.colwise() -= s.rowwise().mean();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(s * s.transpose() / double(2 * n));
+  Saddle out;
+  out.z = es.eigenvectors() * es.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() *
+          es.eigenvectors().transpose() * s;
+  const double t = degrees * 3.14159265358979323846 / 180.0;
+  out.w_init = Eigen::MatrixXd::Identity(5, 5);
+  out.w_init(0, 0) = std::cos(t), out.w_init(0, 1) = std::sin(t);
+  out.w_init(1, 0) = -std::sin(t), out.w_init(1, 1) = std::cos(t);
+  return out;
+}
+
+IcaOptions saddle_options(const Saddle& sd, bool refine) {
+  IcaOptions o;
+  o.restarts = 1;
+  o.init = InitMode::Given;
+  o.w_init = sd.w_init;
+  o.refine = refine;
+  return o;
+}
+
+TEST(Refine, PairwiseSearchLeavesAnExactSaddleThatPlainFastIcaConvergesTo) {
+  const Saddle sd = exchange_symmetric_saddle(1000, 45.0);
+  IcaReport plain_report, refined_report;
+  const Eigen::MatrixXd plain = fastica_rotation(sd.z, saddle_options(sd, false), plain_report);
+  const Eigen::MatrixXd refined = fastica_rotation(sd.z, saddle_options(sd, true), refined_report);
+  // The true mixing in z is the identity, so W_r itself is scored.
+  const double before = amari_index(plain), after = amari_index(refined);
+  EXPECT_TRUE(plain_report.converged);
+  EXPECT_GT(before, 0.08) << "plain FastICA left the saddle: " << before;
+  EXPECT_LT(std::abs(plain(0, 0)), 0.8);  // the pair is still mixed (|cos| ≈ 0.71)
+  EXPECT_EQ(plain_report.refine.pairs_rotated, 0);
+  EXPECT_TRUE(refined_report.converged);
+  EXPECT_LT(after, 0.01) << before;
+  EXPECT_GE(refined_report.refine.pairs_rotated, 1);
+  EXPECT_GE(refined_report.refine.sweeps, 2);  // the last sweep finds nothing more to improve
+  EXPECT_GT(refined_report.refine.gain, 0.0);
+  double neg_plain = 0, neg_refined = 0;
+  for (double v : plain_report.negentropy) neg_plain += v;
+  for (double v : refined_report.negentropy) neg_refined += v;
+  EXPECT_NEAR(neg_refined - neg_plain, refined_report.refine.gain, 1e-9 + 1e-6 * neg_refined);
+}
+
+TEST(Refine, IsDeterministicAndOffByOption) {
+  const Saddle sd = exchange_symmetric_saddle(600, 45.0);
+  IcaReport r1, r2;
+  const Eigen::MatrixXd w1 = fastica_rotation(sd.z, saddle_options(sd, true), r1);
+  const Eigen::MatrixXd w2 = fastica_rotation(sd.z, saddle_options(sd, true), r2);
+  ASSERT_EQ(w1.size(), w2.size());
+  EXPECT_EQ(std::memcmp(w1.data(), w2.data(), sizeof(double) * std::size_t(w1.size())), 0);
+  EXPECT_EQ(r1.refine.pairs_rotated, r2.refine.pairs_rotated);
+  EXPECT_EQ(r1.refine.gain, r2.refine.gain);
+  IcaOptions none = saddle_options(sd, true);
+  none.refine_sweeps = 0;
+  IcaReport r0;
+  fastica_rotation(sd.z, none, r0);
+  EXPECT_EQ(r0.refine.sweeps, 0);
+  EXPECT_EQ(r0.refine.pairs_rotated, 0);
+  IcaOptions bad = none;
+  bad.refine_angles = 1;
+  EXPECT_THROW(fastica_rotation(sd.z, bad, r0), UsageError);
 }
 
 }  // namespace

@@ -58,6 +58,20 @@ TEST_P(WhitenRoutes, AgreesWithDenseSvdOnTopSubspace) {
   EXPECT_NEAR(w.explained, dense.explained, 1e-10);
 }
 
+// The randomized route centres double data by a rank-1 correction instead of subtracting the
+// mean from a copy: with offsets 10⁴ times the spread of the rows (vertex positions far from the
+// origin) it must still agree with the dense SVD of the explicitly centred data.
+TEST(Whiten, RandomizedRankOneCentringHandlesLargeOffsets) {
+  Eigen::MatrixXd x = low_rank_plus_noise(300, 120, 8, 1e-2, 12);
+  x.colwise() += Eigen::VectorXd::LinSpaced(300, 1e4, 3e4);
+  const Whitening dense = whiten(x, with_route(WhitenRoute::Dense, 8));
+  const Whitening w = whiten(x, with_route(WhitenRoute::Randomized, 8));
+  EXPECT_LT(projector_gap(w.basis, dense.basis), 1e-8);
+  EXPECT_LT((w.singular - dense.singular).cwiseAbs().maxCoeff(), 1e-8 * dense.singular(0));
+  EXPECT_NEAR(w.total_ss, dense.total_ss, 1e-9 * dense.total_ss);
+  EXPECT_LT((w.mean - dense.mean).cwiseAbs().maxCoeff(), 1e-9);
+}
+
 TEST_P(WhitenRoutes, GivesUnitCovarianceAndOrthonormalBasis) {
   const Eigen::MatrixXd x = low_rank_plus_noise(200, 90, 6, 1e-2, 5);
   const Whitening w = whiten(x, with_route(GetParam(), 6));

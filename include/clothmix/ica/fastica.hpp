@@ -35,9 +35,11 @@ struct IcaOptions {
   double tol = 1e-4;           ///< convergence: max |1 − |diag(W_new W_oldᵀ)||
   int max_iter = 200;
   std::uint64_t seed = 1;
-  /// Runs from different seeded starts; the best total negentropy wins (docs/ica.md, "Restarts
-  /// and trust"). With ≥ 2 runs every kept component is checked against the other runs.
-  int restarts = 3;
+  /// Runs from different seeded starts; the largest total negentropy wins, converged or not
+  /// (docs/ica.md, "Restarts and trust"). With ≥ 2 runs every kept component is checked against
+  /// the other runs. Default 1: with the pairwise refinement one run keeps the 10× speed target;
+  /// 2–3 restarts fix poor optima the refinement cannot (docs/ica.md, "Benchmark").
+  int restarts = 1;
   /// When some kept component is reproduced by no other run, further runs are added (one at a
   /// time, seeds continuing) until every kept component is reproduced or this many runs were
   /// made in total. ≤ restarts (the default 0, or restarts == 1) disables the extra runs.
@@ -52,11 +54,31 @@ struct IcaOptions {
   /// Two or more such components are flagged: their mutual rotation is not identifiable even
   /// when FastICA "converges". 0 disables.
   double gaussian_threshold = 20.0;
+  /// Pairwise refinement of the kept run when it is a converged parallel run (docs/ica.md,
+  /// "Pairwise refinement"): for every pair of components a global search over the rotation
+  /// angle in their plane for the largest summed negentropy J(c y_i + s y_j) + J(−s y_i + c y_j),
+  /// then FastICA iterations; repeated until no pair improves. Escapes the saddles of the
+  /// fixed-point iteration that are visible in one pair's plane; never lowers the negentropy.
+  bool refine = true;
+  /// Grid angles over [0°, 90°) per pair (≥ 2; 16: 5.6° apart).
+  int refine_angles = 16;
+  /// At most this many sweeps over the pairs (0 disables).
+  int refine_sweeps = 10;
+  /// A pair is rotated when its summed negentropy rises by more than this fraction.
+  double refine_tolerance = 1e-3;
   WhitenRoute route = WhitenRoute::Auto;  ///< PCA route (whiten.hpp)
   int oversampling = 10;                  ///< randomized route: extra basis vectors
   int power_iterations = 1;               ///< randomized route: subspace (power) iterations, ≥ 1
   double rank_tolerance = 1e-6;  ///< singular values ≤ this × σ_1 count as rank deficiency
   ProgressCallback progress;
+};
+
+/// What the pairwise refinement did to one run (all zero when it did not run).
+struct RefineStats {
+  int sweeps = 0;         ///< sweeps over the pairs (the last one found nothing to improve)
+  int pairs_rotated = 0;  ///< pair rotations accepted, over all sweeps
+  int iterations = 0;     ///< FastICA iterations polishing after the rotations
+  double gain = 0;        ///< total negentropy after the refinement minus before
 };
 
 /// One FastICA run (one restart).
@@ -67,6 +89,7 @@ struct IcaRun {
   double total_negentropy = 0;
   double amari_to_kept = 0;  ///< Amari index of W_kept · W_thisᵀ (whitened space); 0 = same
   int reproduced = 0;        ///< kept components this run reproduces (|cos| ≥ 1 − tolerance)
+  RefineStats refine;        ///< the pairwise refinement of this run
 };
 
 struct IcaReport {
@@ -76,6 +99,7 @@ struct IcaReport {
   int iterations = 0;                      ///< of the kept run
   double final_change = 0;
   bool converged = false;
+  RefineStats refine;              ///< the pairwise refinement of the kept run
   std::vector<double> negentropy;  ///< per component (output order), (E G(s_i) − E G(ν))²
   /// Per component (output order), the kept run's last change |1 − |⟨w_i^new, w_i^old⟩||; a
   /// component whose change stays ≥ tol keeps rotating (typically a near-Gaussian pair).
