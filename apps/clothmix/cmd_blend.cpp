@@ -44,8 +44,10 @@ void run(const BlendArgs& a, const GlobalOptions& global) {
     options.output_dir = std::filesystem::path(a.output).parent_path().string();
   const app::RecipeResult result = app::run_recipe(recipe, options);
   printer.finish();
-  if (global.quiet) return;
   const synth::Decomposition& d = *result.decomposition;
+  for (const auto& w : d.warnings) std::cerr << "blend: warning: " << w << "\n";
+  if (global.quiet) return;
+  for (const auto& n : d.notes) std::cerr << "blend: note: " << n << "\n";
   std::cerr << fmt::format("blend: {} motions, {} components ({:.2f}% variance), {} edits\n",
                            d.motion_count(), d.component_count(),
                            100 * d.model.report.explained_variance, recipe.edits.size());

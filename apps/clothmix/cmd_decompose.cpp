@@ -27,6 +27,7 @@ struct DecomposeArgs {
   std::string mesh;
   std::optional<int> components;
   std::optional<double> variance;
+  std::optional<int> frames_per_component;
   std::string domain = "velocity";
   std::uint64_t seed = 1;
   int restarts = 1;
@@ -64,6 +65,10 @@ void run(const DecomposeArgs& a, const GlobalOptions& global) {
   }
   options.ica.seed = a.seed;
   options.ica.restarts = a.restarts;
+  if (a.frames_per_component) {
+    if (*a.frames_per_component < 0) throw UsageError("--frames-per-component must be ≥ 0");
+    options.frames_per_component = *a.frames_per_component;
+  }
   std::vector<mesh::Motion> motions;
   for (const auto& path : a.motions) {
     io::ReadOptions ro;
@@ -76,6 +81,9 @@ void run(const DecomposeArgs& a, const GlobalOptions& global) {
   options.progress = printer.callback();
   const synth::Decomposition d = synth::decompose_motions(std::move(motions), options);
   printer.finish();
+  for (const auto& w : d.warnings) std::cerr << "decompose: warning: " << w << "\n";
+  if (!global.quiet)
+    for (const auto& n : d.notes) std::cerr << "decompose: note: " << n << "\n";
 
   nlohmann::json json_motions = nlohmann::json::array();
   for (std::size_t k = 0; k < d.motions.size(); ++k) {
@@ -95,6 +103,9 @@ void run(const DecomposeArgs& a, const GlobalOptions& global) {
                                 {"columns", d.data.cols()},
                                 {"components", d.component_count()},
                                 {"retained_variance", d.model.report.explained_variance},
+                                {"frames_per_component", options.frames_per_component},
+                                {"notes", d.notes},
+                                {"warnings", d.warnings},
                                 {"seed", a.seed},
                                 {"motions", json_motions},
                                 {"files",
@@ -151,6 +162,9 @@ void register_decompose(CLI::App& app, const GlobalOptions& global) {
   auto* v = cmd->add_option("--variance", a->variance,
                             "Keep this fraction of the variance (default 0.999)");
   k->excludes(v);
+  cmd->add_option("--frames-per-component", a->frames_per_component,
+                  "Over-learning guard: at most one component per this many frames (default 10; "
+                  "0 = off). Caps a variance-chosen count; an explicit -k above it warns");
   cmd->add_option("--domain", a->domain, "velocity (default) | position");
   cmd->add_option("--seed", a->seed, "FastICA seed (default 1)");
   cmd->add_option("--restarts", a->restarts, "FastICA runs from different starts (default 1)");

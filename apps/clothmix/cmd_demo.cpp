@@ -35,7 +35,8 @@ void register_demo(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<DemoArgs>();
   auto* cmd = app.add_subcommand(
       "demo",
-      "Run the paper's results on the shipped scenes: simulate the flag and the drape, mix in a "
+      "Run the paper's results on the shipped scenes: simulate the flag (gusty and in a breeze), "
+      "mix in a "
       "designer motion (figures 5 and 6, a swap, per-frame and per-interval selection) and write "
       "the results, plots and report.md");
   cmd->add_option("-o,--output", args->output,
@@ -44,7 +45,7 @@ void register_demo(CLI::App& app, const GlobalOptions& global) {
   cmd->add_flag("--quick", args->quick,
                 "Small grids and few frames: a few seconds, for a first look and for tests");
   cmd->add_option("--scenes", args->scenes,
-                  "Directory of the scenes (flag.toml, drape.toml); default: the shipped ones");
+                  "Directory of the scenes (flag.toml); default: the shipped ones");
   cmd->add_option("--recipes", args->recipes,
                   "Directory of the demo recipes; default: the shipped examples/demo");
   cmd->callback([args, &global] {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <set>
 #include <system_error>
 
 #include "clothmix/app/plot.hpp"
@@ -315,6 +316,34 @@ const ReportDifference* difference_to(const ReportResult& r, const std::string& 
   return nullptr;
 }
 
+// p = 0.7 vs 0.95 of the per-frame and per-interval selections (METHOD.md §4.4).
+std::vector<ReportThreshold> threshold_comparisons(const std::vector<RunRecord>& runs) {
+  std::vector<ReportThreshold> out;
+  for (const std::string kind : {"frame", "interval"}) {
+    const RunRecord* a = find_run(runs, "select_" + kind + "_p70");
+    const RunRecord* b = find_run(runs, "select_" + kind + "_p95");
+    const ReportSelection* sa = first_selection(runs, "select_" + kind + "_p70");
+    const ReportSelection* sb = first_selection(runs, "select_" + kind + "_p95");
+    if (!a || !b || !sa || !sb) continue;
+    const auto* da = difference_to(a->report, a->report.target);
+    const auto* db = difference_to(b->report, b->report.target);
+    if (!da || !db) continue;
+    ReportThreshold t;
+    t.selection = "per_" + kind;
+    t.low = a->item.id;
+    t.high = b->item.id;
+    t.p_low = sa->p;
+    t.p_high = sb->p;
+    t.between_mm = result_difference(a, b);
+    t.low_to_target_mm = da->rms_mm;
+    t.high_to_target_mm = db->rms_mm;
+    const double effect = 0.5 * (da->rms_mm + db->rms_mm);
+    t.ratio = effect > 0 ? t.between_mm / effect : std::numeric_limits<double>::quiet_NaN();
+    out.push_back(t);
+  }
+  return out;
+}
+
 std::vector<std::string> findings(const std::vector<RunRecord>& runs) {
   std::vector<std::string> out;
   const RunRecord* c = find_run(runs, "fig6_constrained");
@@ -330,20 +359,18 @@ std::vector<std::string> findings(const std::vector<RunRecord>& runs) {
             ? "the unconstrained mix over-stretches"
             : "the unconstrained mix does NOT stretch more here"));
   }
-  for (const std::string kind : {"frame", "interval"}) {
-    const RunRecord* a = find_run(runs, "select_" + kind + "_p70");
-    const RunRecord* b = find_run(runs, "select_" + kind + "_p95");
-    const ReportSelection* sa = first_selection(runs, "select_" + kind + "_p70");
-    const ReportSelection* sb = first_selection(runs, "select_" + kind + "_p95");
-    if (!a || !b || !sa || !sb) continue;
-    const auto* da = difference_to(a->report, a->report.target);
+  for (const ReportThreshold& t : threshold_comparisons(runs)) {
+    const ReportSelection* sa = first_selection(runs, t.low);
+    const ReportSelection* sb = first_selection(runs, t.high);
     out.push_back(fmt::format(
-        "Per-{} selection: p = 0.7 mixes {:.1f} of {} components on average, p = 0.95 mixes "
-        "{:.1f}; the two results differ by {:.2f} mm RMS per vertex{}.",
-        kind, sa->mean(), sa->component_count, sb->mean(), result_difference(a, b),
-        da ? fmt::format(" (each differs from the {} by about {:.1f} mm)", a->report.target,
-                         da->rms_mm)
-           : std::string()));
+        "Per-{} selection: p = {:.2g} mixes {:.1f} of {} components on average, p = {:.2g} mixes "
+        "{:.1f}; the two results differ by {:.1f} mm RMS per vertex, while each differs from the "
+        "{} by {:.1f} / {:.1f} mm: the threshold changes {:.0f}% of the edit's effect{}.",
+        t.selection == "per_frame" ? "frame" : "interval", t.p_low, sa->mean(), sa->component_count,
+        t.p_high, sb->mean(), t.between_mm, find_run(runs, t.low)->report.target,
+        t.low_to_target_mm, t.high_to_target_mm, 100 * t.ratio,
+        t.ratio < 0.5 ? " (the paper: results within 70–95 % barely differ)"
+                      : " — NOT the paper's \"barely differ\""));
   }
   if (const RunRecord* f5 = find_run(runs, "fig5")) {
     const auto& rep = f5->result.decomposition->model.report;
@@ -352,6 +379,15 @@ std::vector<std::string> findings(const std::vector<RunRecord>& runs) {
         "components, {:.2f}% of the variance, FastICA {} after {} iterations (last change {:.2g}).",
         rep.components, 100 * rep.explained_variance,
         rep.converged ? "converged" : "did NOT converge", rep.iterations, rep.final_change));
+  }
+  std::set<const synth::Decomposition*> seen;
+  for (const auto& run : runs) {
+    const synth::Decomposition* d = run.result.decomposition.get();
+    if (!d || !seen.insert(d).second) continue;
+    for (const auto& n : d->notes)
+      out.push_back(fmt::format("Decomposition of {}: {}.", run.item.id, n));
+    for (const auto& w : d->warnings)
+      out.push_back(fmt::format("Decomposition of {}: WARNING: {}.", run.item.id, w));
   }
   if (const RunRecord* id = find_run(runs, "identity")) {
     if (const auto* d = difference_to(id->report, id->report.target)) {
@@ -396,7 +432,10 @@ DemoSummary run_demo(const DemoOptions& options) {
     RunRecord run{.item = item, .recipe = load_recipe(path.string(), overrides)};
     for (auto& m : run.recipe.motions) {
       if (m.kind == MotionSpec::Kind::Scene) {
-        m.scene = (fs::path(scenes_dir) / fs::path(m.scene).filename()).string();
+        // The scenes directory first (by file name); a demo-only scene shipped beside the recipe
+        // (e.g. examples/demo/flag_breeze.toml) is used as the recipe names it.
+        const std::string shipped = (fs::path(scenes_dir) / fs::path(m.scene).filename()).string();
+        if (fs::exists(shipped) || !fs::exists(m.scene)) m.scene = shipped;
         if (!fs::exists(m.scene)) {
           throw IoError(m.scene, fmt::format("scene of motion '{}' in recipe '{}' not found",
                                              m.name, path.string()));
@@ -446,9 +485,12 @@ DemoSummary run_demo(const DemoOptions& options) {
       ReportInput in;
       in.name = spec.name;
       switch (spec.kind) {
-        case MotionSpec::Kind::Scene:
-          in.origin = "scenes/" + fs::path(spec.scene).filename().string();
-          break;
+        case MotionSpec::Kind::Scene: {
+          std::error_code ec;
+          const bool shipped = fs::equivalent(fs::path(spec.scene).parent_path(), scenes_dir, ec);
+          in.origin =
+              (shipped ? "scenes/" : "examples/demo/") + fs::path(spec.scene).filename().string();
+        } break;
         case MotionSpec::Kind::Generator:
           in.origin = fmt::format("generated {} on the mesh of {}",
                                   synth::to_string(spec.generate.kind), spec.mesh_of);
@@ -553,6 +595,7 @@ DemoSummary run_demo(const DemoOptions& options) {
            render_svg(strain_bars(report)));
 
   report.findings = findings(runs);
+  report.thresholds = threshold_comparisons(runs);
   report.seconds = seconds_since(t_start);
   write_report(root.string(), report);
 

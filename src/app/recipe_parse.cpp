@@ -3,7 +3,6 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -13,6 +12,7 @@
 #include "clothmix/core/error.hpp"
 #include "clothmix/io/atomic_write.hpp"
 #include "clothmix/io/text_file.hpp"
+#include "clothmix/io/toml_table.hpp"
 
 namespace clothmix::app {
 
@@ -28,149 +28,38 @@ namespace {
 
 using TValue = toml::value;
 
-std::string type_name(const TValue& v) { return toml::stringize(v.type()); }
+using Reader = io::TomlTable;
 
-/// Reads keys of one TOML table, remembering which were used so unknown keys can be rejected.
-class Reader {
- public:
-  Reader(const TValue& v, std::string prefix, std::string file)
-      : v_(v), prefix_(std::move(prefix)), file_(std::move(file)) {
-    if (!v_.is_table()) fail_at(v_, prefix_, prefix_ + " is a " + type_name(v_), "a table");
-  }
-
-  std::string key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
-  const std::string& prefix() const { return prefix_; }
-  const std::string& file() const { return file_; }
-
-  [[noreturn]] void fail_at(const TValue& at, const std::string& full_key, const std::string& what,
-                            const std::string& expected) const {
-    Location loc{.file = file_, .key = full_key};
-    if (at.location().line() > 0) loc.line = at.location().line();
-    throw InputError(loc, what, expected);
-  }
-  [[noreturn]] void fail(const std::string& k, const std::string& what,
-                         const std::string& expected) const {
-    const TValue* at = peek(k);
-    fail_at(at ? *at : v_, key(k), what, expected);
-  }
-
-  const TValue* peek(const std::string& k) const {
-    const auto& t = v_.as_table();
-    const auto it = t.find(k);
-    return it == t.end() ? nullptr : &it->second;
-  }
-  const TValue* find(const std::string& k) {
-    used_.insert(k);
-    return peek(k);
-  }
-  bool has(const std::string& k) const { return peek(k) != nullptr; }
-
-  std::optional<double> number(const std::string& k, double lo = -HUGE_VAL, double hi = HUGE_VAL) {
-    const TValue* x = find(k);
-    if (!x) return std::nullopt;
-    double d = 0;
-    if (x->is_integer())
-      d = static_cast<double>(x->as_integer());
-    else if (x->is_floating())
-      d = x->as_floating();
-    else
-      fail(k, key(k) + " is a " + type_name(*x), "a number");
-    if (!std::isfinite(d) || d < lo || d > hi)
-      fail(k, fmt::format("{} = {} is out of range", key(k), d),
-           fmt::format("a number in [{}, {}]", lo, hi));
-    return d;
-  }
-  double number_or(const std::string& k, double def, double lo = -HUGE_VAL, double hi = HUGE_VAL) {
-    return number(k, lo, hi).value_or(def);
-  }
-  std::optional<std::int64_t> integer(const std::string& k, std::int64_t lo, std::int64_t hi) {
-    const TValue* x = find(k);
-    if (!x) return std::nullopt;
-    if (!x->is_integer()) fail(k, key(k) + " is a " + type_name(*x), "an integer");
-    const std::int64_t i = x->as_integer();
-    if (i < lo || i > hi)
-      fail(k, fmt::format("{} = {} is out of range", key(k), i),
-           fmt::format("an integer in [{}, {}]", lo, hi));
-    return i;
-  }
-  std::optional<bool> boolean(const std::string& k) {
-    const TValue* x = find(k);
-    if (!x) return std::nullopt;
-    if (!x->is_boolean()) fail(k, key(k) + " is a " + type_name(*x), "true or false");
-    return x->as_boolean();
-  }
-  std::optional<std::string> string(const std::string& k) {
-    const TValue* x = find(k);
-    if (!x) return std::nullopt;
-    if (!x->is_string()) fail(k, key(k) + " is a " + type_name(*x), "a string");
-    return x->as_string().str;
-  }
-  /// A string parsed by `parse` (which throws UsageError for unknown values).
-  template <class T, class F>
-  std::optional<T> choice(const std::string& k, F parse) {
-    const auto s = string(k);
-    if (!s) return std::nullopt;
-    try {
-      return parse(*s);
-    } catch (const UsageError& e) {
-      fail(k, e.what(), "");
-    }
-  }
-  /// [begin, end) frames; end = -1 means the motion's end.
-  std::optional<synth::FrameRange> range(const std::string& k) {
-    const TValue* x = find(k);
-    if (!x) return std::nullopt;
-    if (!x->is_array() || x->as_array().size() != 2 || !x->as_array()[0].is_integer() ||
-        !x->as_array()[1].is_integer())
-      fail(k, key(k) + " is not [begin, end]",
+/// [begin, end) frames of key `k`; end = -1 means the motion's end.
+std::optional<synth::FrameRange> read_range(Reader& r, const std::string& k) {
+  const TValue* x = r.find(k);
+  if (!x) return std::nullopt;
+  if (!x->is_array() || x->as_array().size() != 2 || !x->as_array()[0].is_integer() ||
+      !x->as_array()[1].is_integer())
+    r.fail(k, r.key(k) + " is not [begin, end]",
            "two integers [begin, end): 0-based frames, end exclusive, −1 = the motion's end");
-    const auto b = x->as_array()[0].as_integer();
-    const auto e = x->as_array()[1].as_integer();
-    if (b < 0) fail(k, fmt::format("{} begins at frame {}", key(k), b), "begin ≥ 0");
-    if (e != -1 && e <= b)
-      fail(k, fmt::format("{} = [{}, {}] is empty", key(k), b, e), "begin < end (or end = −1)");
-    return synth::FrameRange{b, e};
-  }
-  std::optional<std::vector<int>> int_list(const std::string& k) {
-    const TValue* x = find(k);
-    if (!x) return std::nullopt;
-    if (!x->is_array()) fail(k, key(k) + " is a " + type_name(*x), "an array of integers");
-    std::vector<int> out;
-    for (const auto& e : x->as_array()) {
-      if (!e.is_integer() || e.as_integer() < 0 || e.as_integer() > 1000000)
-        fail_at(e, key(k), key(k) + " holds a non-index", "component indices ≥ 0");
-      out.push_back(static_cast<int>(e.as_integer()));
-    }
-    return out;
-  }
-  const TValue* table(const std::string& k) {
-    const TValue* x = find(k);
-    if (x && !x->is_table()) fail(k, key(k) + " is a " + type_name(*x), "a table");
-    return x;
-  }
-  const toml::array* array(const std::string& k) {
-    const TValue* x = find(k);
-    if (!x) return nullptr;
-    if (!x->is_array()) fail(k, key(k) + " is a " + type_name(*x), "an array of tables");
-    return &x->as_array();
-  }
+  const auto b = x->as_array()[0].as_integer();
+  const auto e = x->as_array()[1].as_integer();
+  if (b < 0) r.fail(k, fmt::format("{} begins at frame {}", r.key(k), b), "begin ≥ 0");
+  if (e != -1 && e <= b)
+    r.fail(k, fmt::format("{} = [{}, {}] is empty", r.key(k), b, e), "begin < end (or end = −1)");
+  return synth::FrameRange{b, e};
+}
 
-  /// Rejects every key that was not read, naming the first (sorted) one.
-  void finish(const std::string& allowed) const {
-    std::vector<std::string> unknown;
-    for (const auto& [k, val] : v_.as_table())
-      if (!used_.count(k)) unknown.push_back(k);
-    if (unknown.empty()) return;
-    std::sort(unknown.begin(), unknown.end());
-    fail(unknown.front(), "unknown key '" + key(unknown.front()) + "'", "one of: " + allowed);
+/// Component indices of key `k`.
+std::optional<std::vector<int>> read_int_list(Reader& r, const std::string& k) {
+  const TValue* x = r.find(k);
+  if (!x) return std::nullopt;
+  if (!x->is_array())
+    r.fail(k, r.key(k) + " is a " + io::toml_type_name(*x), "an array of integers");
+  std::vector<int> out;
+  for (const auto& e : x->as_array()) {
+    if (!e.is_integer() || e.as_integer() < 0 || e.as_integer() > 1000000)
+      r.fail_at(e, r.key(k), r.key(k) + " holds a non-index", "component indices ≥ 0");
+    out.push_back(static_cast<int>(e.as_integer()));
   }
-
- private:
-  const TValue& v_;
-  std::string prefix_;
-  std::string file_;
-  std::set<std::string> used_;
-};
+  return out;
+}
 
 std::string resolve(const std::string& base, const std::string& path) {
   if (path.empty()) return path;
@@ -243,7 +132,7 @@ synth::EditSource parse_source(Reader& r, const Recipe& recipe, bool flat) {
   src.motion = recipe.motion_index(*name);
   if (src.motion < 0)
     r.fail(name_key, "no motion named '" + *name + "'", "a name from [[motions]]");
-  src.frames = r.range(flat ? "source_frames" : "frames").value_or(synth::FrameRange{});
+  src.frames = read_range(r, flat ? "source_frames" : "frames").value_or(synth::FrameRange{});
   src.weight = r.number_or(flat ? "source_weight" : "weight", 1.0, 0, 1e12);
   return src;
 }
@@ -255,7 +144,7 @@ synth::EditSpec parse_edit(Reader& r, const Recipe& recipe) {
   e.target = recipe.motion_index(*target);
   if (e.target < 0)
     r.fail("target", "no motion named '" + *target + "'", "a name from [[motions]]");
-  e.target_frames = r.range("target_frames").value_or(synth::FrameRange{});
+  e.target_frames = read_range(r, "target_frames").value_or(synth::FrameRange{});
   e.mode = r.choice<synth::EditMode>("mode", synth::parse_edit_mode).value_or(e.mode);
   const bool flat = r.has("source");
   const bool listed = r.has("sources");
@@ -264,7 +153,7 @@ synth::EditSpec parse_edit(Reader& r, const Recipe& recipe) {
   if (flat) {
     e.sources.push_back(parse_source(r, recipe, true));
   } else {
-    const toml::array* list = r.array("sources");
+    const toml::array* list = r.array("sources", "an array of tables");
     for (std::size_t k = 0; k < list->size(); ++k) {
       Reader s((*list)[k], r.key("sources") + "[" + std::to_string(k) + "]", r.file());
       e.sources.push_back(parse_source(s, recipe, false));
@@ -283,9 +172,9 @@ synth::EditSpec parse_edit(Reader& r, const Recipe& recipe) {
                     .value_or(sel.measure);
   sel.rank_on = r.choice<synth::RankOn>("rank_on", synth::parse_rank_on).value_or(sel.rank_on);
   sel.split = r.integer("split", 0, 100000000).value_or(0);
-  if (auto c = r.int_list("components")) sel.components = *c;
-  if (auto c = r.int_list("solo")) sel.solo = *c;
-  if (auto c = r.int_list("mute")) sel.mute = *c;
+  if (auto c = read_int_list(r, "components")) sel.components = *c;
+  if (auto c = read_int_list(r, "solo")) sel.solo = *c;
+  if (auto c = read_int_list(r, "mute")) sel.mute = *c;
   if (sel.mode == synth::SelectionMode::Components && sel.components.empty())
     r.fail("components", "selection = \"components\" without components",
            "components = [i, j, …] (0-based component indices)");
@@ -314,20 +203,7 @@ synth::EditSpec parse_edit(Reader& r, const Recipe& recipe) {
 
 Recipe parse_recipe(const std::string& text, const std::string& file, const std::string& base_dir,
                     const RecipeOverrides& overrides) {
-  TValue root;
-  try {
-    std::istringstream in(text);
-    root = toml::parse(in, file);
-  } catch (const toml::syntax_error& e) {
-    Location loc{.file = file};
-    if (e.location().line() > 0) loc.line = e.location().line();
-    std::string msg = e.what();
-    msg = msg.substr(0, msg.find('\n'));
-    if (msg.rfind("[error] ", 0) == 0) msg = msg.substr(8);
-    throw InputError(loc, "TOML syntax error: " + msg, "a valid TOML file");
-  } catch (const toml::exception& e) {
-    throw InputError({.file = file}, std::string("TOML error: ") + e.what(), "a valid TOML file");
-  }
+  const TValue root = io::parse_toml(text, file);
 
   Recipe recipe;
   recipe.file = file;
@@ -341,7 +217,7 @@ Recipe parse_recipe(const std::string& text, const std::string& file, const std:
   const std::string& base = recipe.base_dir;
 
   // [[motions]]
-  const toml::array* motions = top.array("motions");
+  const toml::array* motions = top.array("motions", "an array of tables");
   if (!motions || motions->empty())
     top.fail("motions", "no [[motions]]", "at least two [[motions]] entries with a name");
   for (std::size_t k = 0; k < motions->size(); ++k) {
@@ -412,14 +288,22 @@ Recipe parse_recipe(const std::string& text, const std::string& file, const std:
     ica.restarts = static_cast<int>(r.integer("restarts", 1, 1000).value_or(ica.restarts));
     ica.fun = r.choice<ica::Nonlinearity>("fun", parse_fun).value_or(ica.fun);
     ica.algorithm = r.choice<ica::Algorithm>("algorithm", parse_algorithm).value_or(ica.algorithm);
-    r.finish("domain, components, variance, seed, max_iter, tol, restarts, fun, algorithm");
+    recipe.decompose.frames_per_component =
+        static_cast<int>(r.integer("frames_per_component", 0, 1000000)
+                             .value_or(recipe.decompose.frames_per_component));
+    r.finish(
+        "domain, components, variance, seed, max_iter, tol, restarts, fun, algorithm, "
+        "frames_per_component");
   }
   recipe.synthesis.reconstruct =
       top.choice<synth::ReconstructMode>("reconstruct", synth::parse_reconstruct_mode)
           .value_or(synth::ReconstructMode::Residual);
+  recipe.synthesis.residual =
+      top.choice<synth::ResidualMode>("residual", synth::parse_residual_mode)
+          .value_or(synth::ResidualMode::Scaled);
 
   // [[edits]]
-  const toml::array* edits = top.array("edits");
+  const toml::array* edits = top.array("edits", "an array of tables");
   if (!edits || edits->empty()) top.fail("edits", "no [[edits]]", "at least one [[edits]] entry");
   for (std::size_t i = 0; i < edits->size(); ++i) {
     Reader r((*edits)[i], "edits[" + std::to_string(i) + "]", file);
@@ -427,7 +311,7 @@ Recipe parse_recipe(const std::string& text, const std::string& file, const std:
   }
 
   // [[outputs]]
-  if (const toml::array* outputs = top.array("outputs")) {
+  if (const toml::array* outputs = top.array("outputs", "an array of tables")) {
     for (std::size_t i = 0; i < outputs->size(); ++i) {
       Reader r((*outputs)[i], "outputs[" + std::to_string(i) + "]", file);
       OutputSpec o;
@@ -450,7 +334,7 @@ Recipe parse_recipe(const std::string& text, const std::string& file, const std:
     r.finish("ground");
   }
   top.finish(
-      "name, description, input_dir, motions, decompose, reconstruct, edits, outputs, "
+      "name, description, input_dir, motions, decompose, reconstruct, residual, edits, outputs, "
       "measures");
   return recipe;
 }
@@ -502,6 +386,7 @@ std::string format_recipe(const Recipe& recipe, const std::string& dir) {
   if (!recipe.name.empty()) out << "name = " << quoted(recipe.name) << "\n";
   if (!recipe.description.empty()) out << "description = " << quoted(recipe.description) << "\n";
   out << "reconstruct = " << quoted(synth::to_string(recipe.synthesis.reconstruct)) << "\n";
+  out << "residual = " << quoted(synth::to_string(recipe.synthesis.residual)) << "\n";
   for (const MotionSpec& m : recipe.motions) {
     out << "\n[[motions]]\nname = " << quoted(m.name) << "\n";
     switch (m.kind) {
@@ -541,7 +426,8 @@ std::string format_recipe(const Recipe& recipe, const std::string& dir) {
       << "seed = " << ica.seed << "\nmax_iter = " << ica.max_iter << "\ntol = " << real(ica.tol)
       << "\nrestarts = " << ica.restarts << "\nfun = " << quoted(fun_name(ica.fun)) << "\n"
       << "algorithm = "
-      << quoted(ica.algorithm == ica::Algorithm::Parallel ? "parallel" : "deflation") << "\n";
+      << quoted(ica.algorithm == ica::Algorithm::Parallel ? "parallel" : "deflation") << "\n"
+      << "frames_per_component = " << recipe.decompose.frames_per_component << "\n";
   for (const synth::EditSpec& e : recipe.edits) {
     out << "\n[[edits]]\ntarget = " << quoted(recipe.motions.at(e.target).name) << "\n"
         << "target_frames = " << range_text(e.target_frames) << "\n"

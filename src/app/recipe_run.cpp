@@ -144,7 +144,9 @@ std::string decomposition_key(const Recipe& recipe) {
                      static_cast<int>(i.fun), i.logcosh_alpha, i.tol, i.max_iter, i.seed,
                      i.restarts, static_cast<int>(i.init), i.restart_tolerance,
                      static_cast<int>(i.route), i.oversampling, i.power_iterations);
-  out += fmt::format("|{}", i.rank_tolerance);
+  out +=
+      fmt::format("|{}|{}|{}|{}|{}|{}|{}", i.rank_tolerance, d.frames_per_component, i.max_restarts,
+                  i.refine, i.refine_angles, i.refine_sweeps, i.refine_tolerance);
   return out;
 }
 

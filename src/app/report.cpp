@@ -191,6 +191,18 @@ std::string report_json(const DemoReport& r) {
   j["quick"] = r.quick;
   j["seconds"] = number(r.seconds);
   j["findings"] = r.findings;
+  j["thresholds"] = json::array();
+  for (const auto& t : r.thresholds) {
+    j["thresholds"].push_back({{"selection", t.selection},
+                               {"low", t.low},
+                               {"high", t.high},
+                               {"p_low", number(t.p_low)},
+                               {"p_high", number(t.p_high)},
+                               {"between_mm", number(t.between_mm)},
+                               {"low_to_target_mm", number(t.low_to_target_mm)},
+                               {"high_to_target_mm", number(t.high_to_target_mm)},
+                               {"ratio", number(t.ratio)}});
+  }
   j["inputs"] = json::array();
   for (const auto& in : r.inputs) {
     j["inputs"].push_back({{"name", in.name},

@@ -1,9 +1,20 @@
 // decompose_motions: the one call into FastICA (kept apart so the rest of synth links without it).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <limits>
+
 #include "clothmix/core/progress.hpp"
+#include "clothmix/ica/whiten.hpp"
 #include "clothmix/synth/decompose.hpp"
 #include "synth/detail.hpp"
 
 namespace clothmix::synth {
+
+int component_cap(Index columns, int frames_per_component) {
+  if (frames_per_component <= 0) return std::numeric_limits<int>::max();
+  return static_cast<int>(std::max<Index>(1, columns / frames_per_component));
+}
 
 Decomposition decompose_motions(std::vector<mesh::Motion> motions,
                                 const DecomposeOptions& options) {
@@ -15,12 +26,48 @@ Decomposition decompose_motions(std::vector<mesh::Motion> motions,
   Eigen::MatrixXd x = concatenate(motions, options.domain);
   ica::IcaOptions ica = options.ica;
   if (!ica.progress) ica.progress = options.progress;
+  const Index n = x.cols();
+  const int cap = component_cap(n, options.frames_per_component);
+  std::vector<std::string> notes;
+  std::vector<std::string> warnings;
+  if (ica.components > cap) {
+    warnings.push_back(fmt::format(
+        "{} components requested for {} frames: more than 1 per {} frames (at most {}), so "
+        "FastICA may over-learn (components that are single-frame spikes); consider "
+        "components = {} or fewer",
+        ica.components, n, options.frames_per_component, cap, cap));
+  } else if (ica.components == 0 && cap < std::min<Index>(x.rows(), n)) {
+    // The count the variance target asks for (the same PCA as ICA's own whitening).
+    const ica::Whitening w = ica::whiten(x, {.components = 0,
+                                             .variance = ica.variance,
+                                             .route = ica.route,
+                                             .oversampling = ica.oversampling,
+                                             .power_iterations = ica.power_iterations,
+                                             .seed = ica.seed,
+                                             .rank_tolerance = ica.rank_tolerance});
+    const int wanted = static_cast<int>(w.z.rows());
+    if (wanted > cap) {
+      ica.components = cap;
+      notes.push_back(fmt::format(
+          "variance {:.6g} needs {} components but {} frames allow at most {} (1 per {} frames, "
+          "frames_per_component); using {}",
+          ica.variance, wanted, n, cap, options.frames_per_component, cap));
+    }
+  }
   ica::IcaModel model = ica::decompose(x, ica);
   report_progress(options.progress,
                   {.stage = "decompose",
                    .fraction = 1,
                    .detail = std::to_string(model.sources.rows()) + " components"});
-  return detail::assemble(std::move(motions), options.domain, std::move(x), std::move(model));
+  Decomposition d =
+      detail::assemble(std::move(motions), options.domain, std::move(x), std::move(model));
+  if (!notes.empty()) {
+    notes.back() +=
+        fmt::format(" ({:.3f}% of the variance)", 100 * d.model.report.explained_variance);
+  }
+  d.notes = std::move(notes);
+  d.warnings = std::move(warnings);
+  return d;
 }
 
 }  // namespace clothmix::synth

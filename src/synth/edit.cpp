@@ -289,8 +289,8 @@ EditPlan build_plan(const Decomposition& d, const Eigen::Ref<const Eigen::Matrix
     q_target = select(sources.middleCols(d.column(spec.target, plan.target_frames.begin), n),
                       spec.selection);
   }
-  plan.a =
-      Eigen::MatrixXd::Constant(a, n, spec.mode == EditMode::Weighted ? plan.weights.alpha : 1.0);
+  plan.residual = spec.mode == EditMode::Weighted ? plan.weights.alpha : 1.0;
+  plan.a = Eigen::MatrixXd::Constant(a, n, plan.residual);
   for (const auto& src : spec.sources) {
     plan.refs.push_back(map_frames(d, spec.target, spec.target_frames, src, spec.mapping));
     Eigen::MatrixXd q = spec.selection.rank_on == RankOn::Target

@@ -1,6 +1,7 @@
 #include "clothmix/synth/mixer.hpp"
 
 #include "clothmix/core/error.hpp"
+#include "synth/detail.hpp"
 
 namespace clothmix::synth {
 
@@ -21,13 +22,16 @@ Eigen::MatrixXd effect(const Decomposition& d, const Eigen::MatrixXd& edited, in
 
 }  // namespace
 
-Mixer::Mixer(std::shared_ptr<const Decomposition> decomposition, ReconstructMode mode)
-    : d_(std::move(decomposition)), mode_(mode) {
+Mixer::Mixer(std::shared_ptr<const Decomposition> decomposition, ReconstructMode mode,
+             ResidualMode residual)
+    : d_(std::move(decomposition)), mode_(mode), residual_mode_(residual) {
   if (!d_) throw UsageError("Mixer needs a decomposition");
   edited_ = d_->model.sources;
   for (int k = 0; k < d_->motion_count(); ++k) {
     applied_.push_back(Eigen::MatrixXd::Zero(d_->component_count(), d_->spans[k].frames));
+    applied_rho_.push_back(Eigen::VectorXd::Zero(d_->spans[k].frames));
   }
+  residual_.resize(static_cast<std::size_t>(d_->motion_count()));
   rebuild_all_positions();
   dirty_ = false;
 }
@@ -43,7 +47,6 @@ void Mixer::rebuild_all_positions() {
     } else {
       base = d_->motions[static_cast<std::size_t>(k)].X;
     }
-    if (!applied_[k].isZero(0)) base.noalias() += d_->model.mixing * applied_[k];
     positions_.push_back(std::move(base));
   }
 }
@@ -100,7 +103,21 @@ void Mixer::set_source_frames(std::size_t index, std::size_t source, FrameRange 
 void Mixer::set_reconstruct_mode(ReconstructMode mode) {
   if (mode == mode_) return;
   mode_ = mode;
+  reapply();
+}
+
+void Mixer::set_residual_mode(ResidualMode mode) {
+  if (mode == residual_mode_) return;
+  residual_mode_ = mode;
+  reapply();
+}
+
+void Mixer::reapply() {
+  for (auto& e : applied_) e.setZero();
+  for (auto& r : applied_rho_) r.setZero();
   rebuild_all_positions();
+  dirty_ = true;
+  update();
 }
 
 std::vector<ChangedFrames> Mixer::update() {
@@ -125,37 +142,61 @@ std::vector<ChangedFrames> Mixer::update() {
       plan_edit.push_back(static_cast<int>(i));
     }
   }
+  // ρ_j − 1 per global column: the factor on the truncated residual (ResidualMode::Scaled).
+  Eigen::VectorXd rho = Eigen::VectorXd::Zero(d.column_count());
+  if (mode_ == ReconstructMode::Residual && residual_mode_ == ResidualMode::Scaled) {
+    rho = residual_scale(d, plans).array() - 1.0;
+  }
   for (int k = 0; k < d.motion_count(); ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    const MotionSpan& span = d.spans[kk];
     Eigen::MatrixXd now = effect(d, edited, k);
-    const Eigen::MatrixXd diff = now - applied_[k];
+    const Eigen::MatrixXd diff = now - applied_[kk];
+    Eigen::VectorXd rho_now = rho.segment(span.offset, span.frames);
+    if (d.domain == Domain::Velocity) rho_now(0) = 0;  // frame 0's velocity is not used
+    const Eigen::VectorXd drho = rho_now - applied_rho_[kk];
     const Index frames = diff.cols();
     Index lo = 0;
     while (lo < frames && diff.col(lo).isZero(0)) ++lo;
-    if (lo == frames) continue;  // this motion did not change
-    Frames& pos = positions_[static_cast<std::size_t>(k)];
-    if (now.isZero(0)) {
+    Index rlo = 0;
+    while (rlo < frames && drho(rlo) == 0) ++rlo;
+    if (lo == frames && rlo == frames) continue;  // this motion did not change
+    Frames& pos = positions_[kk];
+    Index changed_lo = std::min(lo, rlo);
+    Index changed_hi = 0;
+    if (now.isZero(0) && rho_now.isZero(0)) {
       // Back to the unedited motion: restore it exactly rather than subtracting.
-      const Frames& base = mode_ == ReconstructMode::Plain
-                               ? plain_base_[static_cast<std::size_t>(k)]
-                               : d.motions[static_cast<std::size_t>(k)].X;
-      pos.rightCols(frames - lo) = base.rightCols(frames - lo);
+      const Frames& base = mode_ == ReconstructMode::Plain ? plain_base_[kk] : d.motions[kk].X;
+      pos.rightCols(frames - changed_lo) = base.rightCols(frames - changed_lo);
+      changed_hi = frames;
     } else {
-      // diff is constant from some column on (the integrated tail in the velocity domain).
-      Index hi = frames;
-      while (hi - 1 > lo && diff.col(hi - 2) == diff.col(frames - 1)) --hi;
-      pos.middleCols(lo, hi - lo).noalias() += d.model.mixing * diff.middleCols(lo, hi - lo);
-      if (hi < frames && !diff.col(frames - 1).isZero(0)) {
-        const Eigen::VectorXd offset = d.model.mixing * diff.col(frames - 1);
-        pos.rightCols(frames - hi).colwise() += offset;
-      } else if (hi < frames) {
-        // zero tail: nothing beyond hi changed
-        applied_[k] = std::move(now);
-        changed.push_back({k, lo, hi});
-        continue;
+      if (lo < frames) {
+        // diff is constant from some column on (the integrated tail in the velocity domain).
+        Index hi = frames;
+        while (hi - 1 > lo && diff.col(hi - 2) == diff.col(frames - 1)) --hi;
+        pos.middleCols(lo, hi - lo).noalias() += d.model.mixing * diff.middleCols(lo, hi - lo);
+        changed_hi = hi;
+        if (hi < frames && !diff.col(frames - 1).isZero(0)) {
+          const Eigen::VectorXd offset = d.model.mixing * diff.col(frames - 1);
+          pos.rightCols(frames - hi).colwise() += offset;
+          changed_hi = frames;
+        }
+      }
+      if (rlo < frames) {
+        Index rhi = frames;
+        while (rhi > rlo && drho(rhi - 1) == 0) --rhi;
+        if (residual_[kk].size() == 0) {
+          residual_[kk] = truncation_residual(d, span.offset, span.offset + span.frames);
+        }
+        const Eigen::MatrixXd delta_x =
+            residual_[kk].middleCols(rlo, rhi - rlo) * drho.segment(rlo, rhi - rlo).asDiagonal();
+        detail::add_data_delta(d, rlo, rhi, delta_x, pos);
+        changed_hi = std::max(changed_hi, d.domain == Domain::Velocity ? frames : rhi);
       }
     }
-    applied_[k] = std::move(now);
-    changed.push_back({k, lo, frames});
+    applied_[kk] = std::move(now);
+    applied_rho_[kk] = std::move(rho_now);
+    changed.push_back({k, changed_lo, changed_hi});
   }
   edited_ = std::move(edited);
   plans_ = std::move(plans);
@@ -184,6 +225,9 @@ SynthesisResult Mixer::result() const {
   r.edited_sources = edited_;
   r.plans = plans_;
   r.plan_edit = plan_edit_;
+  r.residual_scale = mode_ == ReconstructMode::Residual && residual_mode_ == ResidualMode::Scaled
+                         ? residual_scale(*d_, plans_)
+                         : Eigen::VectorXd::Ones(d_->column_count());
   for (int k = 0; k < d_->motion_count(); ++k) {
     bool edited = false;
     for (const auto& p : plans_) edited = edited || p.target == k;

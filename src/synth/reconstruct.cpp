@@ -18,14 +18,40 @@ ReconstructMode parse_reconstruct_mode(const std::string& text) {
   throw UsageError("unknown reconstruction '" + text + "' (expected residual or plain)");
 }
 
+std::string to_string(ResidualMode mode) {
+  return mode == ResidualMode::Scaled ? "scaled" : "kept";
+}
+
+ResidualMode parse_residual_mode(const std::string& text) {
+  if (text == "scaled") return ResidualMode::Scaled;
+  if (text == "kept") return ResidualMode::Kept;
+  throw UsageError("unknown residual mode '" + text + "' (expected scaled or kept)");
+}
+
+Eigen::VectorXd residual_scale(const Decomposition& d, const std::vector<EditPlan>& plans) {
+  Eigen::VectorXd rho = Eigen::VectorXd::Ones(d.column_count());
+  for (const auto& plan : plans)
+    for (Index j : plan.columns) rho(j) *= plan.residual;
+  return rho;
+}
+
+Eigen::MatrixXd truncation_residual(const Decomposition& d, Index begin, Index end) {
+  Eigen::MatrixXd r = d.data.middleCols(begin, end - begin);
+  r.colwise() -= d.model.mean;
+  r.noalias() -= d.model.mixing * d.model.sources.middleCols(begin, end - begin);
+  return r;
+}
+
 std::pair<Index, Index> detail::changed_columns(const Decomposition& d,
                                                 const Eigen::Ref<const Eigen::MatrixXd>& edited,
-                                                int motion) {
+                                                int motion, const Eigen::VectorXd& residual_scale) {
   const MotionSpan& span = d.spans.at(static_cast<std::size_t>(motion));
   Index begin = span.frames;
   Index end = 0;
+  const bool scaled = residual_scale.size() == d.column_count();
   for (Index j = 0; j < span.frames; ++j) {
-    if (edited.col(span.offset + j) != d.model.sources.col(span.offset + j)) {
+    if (edited.col(span.offset + j) != d.model.sources.col(span.offset + j) ||
+        (scaled && residual_scale(span.offset + j) != 1.0)) {
       begin = std::min(begin, j);
       end = j + 1;
     }
@@ -34,24 +60,39 @@ std::pair<Index, Index> detail::changed_columns(const Decomposition& d,
   return {begin, end};
 }
 
-void detail::add_residual(const Decomposition& d, int /*motion*/, Index begin, Index end,
-                          const Eigen::Ref<const Eigen::MatrixXd>& delta_s, Frames& positions) {
+Eigen::MatrixXd detail::data_delta(const Decomposition& d,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& edited, int motion,
+                                   Index begin, Index end, const Eigen::VectorXd& residual_scale) {
+  const Index g = d.spans.at(static_cast<std::size_t>(motion)).offset + begin;
+  const Index n = end - begin;
+  Eigen::MatrixXd delta =
+      d.model.mixing * (edited.middleCols(g, n) - d.model.sources.middleCols(g, n));
+  if (residual_scale.size() == d.column_count()) {
+    const Eigen::VectorXd factor = residual_scale.segment(g, n).array() - 1.0;
+    if (!factor.isZero(0)) {
+      delta.noalias() += truncation_residual(d, g, g + n) * factor.asDiagonal();
+    }
+  }
+  return delta;
+}
+
+void detail::add_data_delta(const Decomposition& d, Index begin, Index end,
+                            const Eigen::Ref<const Eigen::MatrixXd>& delta_x, Frames& positions) {
   if (end <= begin) return;
   const Index frames = positions.cols();
   if (d.domain == Domain::Position) {
-    positions.middleCols(begin, end - begin).noalias() += d.model.mixing * delta_s;
+    positions.middleCols(begin, end - begin) += delta_x;
     return;
   }
-  // Velocity domain: p'_j = p_j + Σ_{k ≤ j} A Δs_k (frame 0's velocity is not used).
+  // Velocity domain: p'_j = p_j + Σ_{k ≤ j} Δx_k (frame 0's velocity is not used).
   const Index first = std::max<Index>(begin, 1);
   if (first >= end) return;
-  Eigen::MatrixXd cumulative = delta_s.rightCols(end - first);
-  for (Index c = 1; c < cumulative.cols(); ++c) cumulative.col(c) += cumulative.col(c - 1);
-  positions.middleCols(first, end - first).noalias() += d.model.mixing * cumulative;
-  if (end < frames) {
-    const Eigen::VectorXd offset = d.model.mixing * cumulative.col(cumulative.cols() - 1);
-    positions.rightCols(frames - end).colwise() += offset;
+  Eigen::VectorXd running = Eigen::VectorXd::Zero(delta_x.rows());
+  for (Index j = first; j < end; ++j) {
+    running += delta_x.col(j - begin);
+    positions.col(j) += running;
   }
+  if (end < frames) positions.rightCols(frames - end).colwise() += running;
 }
 
 Eigen::MatrixXd reconstruct_data(const Decomposition& d,
@@ -64,11 +105,10 @@ Eigen::MatrixXd reconstruct_data(const Decomposition& d,
     return x;
   }
   Eigen::MatrixXd x = d.data.middleCols(span.offset, span.frames);
-  const auto [begin, end] = detail::changed_columns(d, edited, motion);
+  const auto [begin, end] = detail::changed_columns(d, edited, motion, options.residual_scale);
   if (end > begin) {
-    x.middleCols(begin, end - begin).noalias() +=
-        d.model.mixing * (edited.middleCols(span.offset + begin, end - begin) -
-                          d.model.sources.middleCols(span.offset + begin, end - begin));
+    x.middleCols(begin, end - begin) +=
+        detail::data_delta(d, edited, motion, begin, end, options.residual_scale);
   }
   return x;
 }
@@ -93,15 +133,14 @@ mesh::Motion reconstruct_motion(const Decomposition& d,
     out.X = to_positions(d, reconstruct_data(d, edited, motion, options), motion);
     return out;
   }
-  // Residual: start from the input positions and add the integrated A Δs of the changed columns,
-  // so frames before the first edited one stay exactly as they were.
+  // Residual: start from the input positions and add the (integrated) change of the changed
+  // columns, so frames before the first edited one stay exactly as they were.
   out.X = input.X;
-  const MotionSpan& span = d.spans[static_cast<std::size_t>(motion)];
-  const auto [begin, end] = detail::changed_columns(d, edited, motion);
+  const auto [begin, end] = detail::changed_columns(d, edited, motion, options.residual_scale);
   if (end > begin) {
-    const Eigen::MatrixXd delta = edited.middleCols(span.offset + begin, end - begin) -
-                                  d.model.sources.middleCols(span.offset + begin, end - begin);
-    detail::add_residual(d, motion, begin, end, delta, out.X);
+    detail::add_data_delta(
+        d, begin, end, detail::data_delta(d, edited, motion, begin, end, options.residual_scale),
+        out.X);
   }
   return out;
 }
@@ -140,7 +179,13 @@ SynthesisResult synthesize(const Decomposition& d, const std::vector<EditSpec>& 
       result.plan_edit.push_back(static_cast<int>(i));
     }
   }
-  const ReconstructOptions reconstruct{.mode = options.reconstruct};
+  ReconstructOptions reconstruct{.mode = options.reconstruct};
+  result.residual_scale = Eigen::VectorXd::Ones(d.column_count());
+  if (options.reconstruct == ReconstructMode::Residual &&
+      options.residual == ResidualMode::Scaled) {
+    result.residual_scale = residual_scale(d, result.plans);
+    reconstruct.residual_scale = result.residual_scale;
+  }
   std::size_t done = 0;
   for (int motion : edited) {
     report_progress(options.progress,

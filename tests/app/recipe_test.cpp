@@ -260,5 +260,22 @@ side = "left"
   expect_input_error([&] { scene_recipe("skip = -1"); }, "skip");
 }
 
+TEST_F(RecipeTest, ResidualModeAndComponentCapKeys) {
+  std::string text = recipe("alpha = 0.5", "residual = \"kept\"\n");
+  text.replace(text.find("seed = 3"), 8, "seed = 3\nframes_per_component = 7");
+  const Recipe r = load_recipe(write("recipe.toml", text));
+  EXPECT_EQ(r.synthesis.residual, synth::ResidualMode::Kept);
+  EXPECT_EQ(r.decompose.frames_per_component, 7);
+  const std::string saved = format_recipe(r, dir_.string());
+  EXPECT_NE(saved.find("residual = \"kept\""), std::string::npos);
+  EXPECT_NE(saved.find("frames_per_component = 7"), std::string::npos);
+  const Recipe defaults = load_recipe(write("defaults.toml", recipe("alpha = 0.5")));
+  EXPECT_EQ(defaults.synthesis.residual, synth::ResidualMode::Scaled);
+  EXPECT_EQ(defaults.decompose.frames_per_component, 10);
+  expect_input_error(
+      [&] { load_recipe(write("recipe.toml", recipe("alpha = 0.5", "residual = \"half\"\n"))); },
+      "residual");
+}
+
 }  // namespace
 }  // namespace clothmix::app

@@ -68,3 +68,9 @@ clothmix_synth_cli_test(decompose_model_dir
 clothmix_synth_cli_test(decompose_mismatched_fails
   ARGS decompose ${_synth_data}/data/sway.pc2 ${_synth_data}/data/small.pc2 -o model
   EXPECT_CODE 3 EXPECT_STDERR "small" EXPECT_ABSENT model)
+# More components than one per F frames (48 frames, F = 20: at most 2) is kept, with a warning.
+clothmix_synth_cli_test(decompose_warns_above_component_cap
+  ARGS -q decompose ${_synth_data}/data/sway.pc2 ${_synth_data}/data/wave.pc2 -k 4
+       --frames-per-component 20 -o model
+  EXPECT_STDERR "warning: 4 components requested for 48 frames.*at most 2"
+  EXPECT_FILES model/sources.npy model/model.json)

@@ -47,6 +47,40 @@ TEST(DecomposeMotions, FullSwapWithoutTruncationGivesSourceVelocities) {
   }
 }
 
+TEST(DecomposeMotions, CapsTheVarianceCountAtOneComponentPerFramesPerComponent) {
+  // 70 frames of a 12-coordinate random walk: 99.99 % of the variance needs (nearly) all 12
+  // components, but one per 10 frames allows 7.
+  EXPECT_EQ(component_cap(70, 10), 7);
+  EXPECT_EQ(component_cap(5, 10), 1);
+  EXPECT_GT(component_cap(70, 0), 1000);
+  DecomposeOptions options;
+  options.ica.variance = 0.9999;
+  const Decomposition d = decompose_motions(two_motions(), options);
+  EXPECT_EQ(d.component_count(), 7);
+  ASSERT_EQ(d.notes.size(), 1u);
+  EXPECT_NE(d.notes[0].find("at most 7"), std::string::npos) << d.notes[0];
+  EXPECT_NE(d.notes[0].find("70 frames"), std::string::npos) << d.notes[0];
+  EXPECT_TRUE(d.warnings.empty());
+  options.frames_per_component = 0;  // off: the variance decides alone
+  const Decomposition all = decompose_motions(two_motions(), options);
+  EXPECT_GT(all.component_count(), 7);
+  EXPECT_TRUE(all.notes.empty());
+}
+
+TEST(DecomposeMotions, WarnsButKeepsAnExplicitCountAboveTheCap) {
+  DecomposeOptions options;
+  options.ica.components = 9;
+  options.frames_per_component = 10;  // 70 frames: at most 7
+  const Decomposition d = decompose_motions(two_motions(), options);
+  EXPECT_EQ(d.component_count(), 9);
+  ASSERT_EQ(d.warnings.size(), 1u);
+  EXPECT_NE(d.warnings[0].find("9 components requested for 70 frames"), std::string::npos)
+      << d.warnings[0];
+  EXPECT_NE(d.warnings[0].find("at most 7"), std::string::npos) << d.warnings[0];
+  options.ica.components = 7;
+  EXPECT_TRUE(decompose_motions(two_motions(), options).warnings.empty());
+}
+
 TEST(DecomposeMotions, RejectsMismatchedVertexCount) {
   std::vector<mesh::Motion> motions = two_motions();
   motions[1] = testing::random_motion(mesh::make_grid({.nx = 3, .ny = 2}), 20, 5, "other");

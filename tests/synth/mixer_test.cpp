@@ -14,8 +14,10 @@ using testing::hand_decomposition;
 double max_diff(const Frames& a, const Frames& b) { return (a - b).cwiseAbs().maxCoeff(); }
 
 void expect_matches(const Mixer& mixer, const std::vector<EditSpec>& edits,
-                    ReconstructMode mode = ReconstructMode::Residual) {
-  const SynthesisResult ref = synthesize(mixer.decomposition(), edits, {.reconstruct = mode});
+                    ReconstructMode mode = ReconstructMode::Residual,
+                    ResidualMode residual = ResidualMode::Scaled) {
+  const SynthesisResult ref =
+      synthesize(mixer.decomposition(), edits, {.reconstruct = mode, .residual = residual});
   EXPECT_LE((mixer.edited_sources() - ref.edited_sources).cwiseAbs().maxCoeff(), 1e-13);
   for (int k = 0; k < mixer.decomposition().motion_count(); ++k) {
     const mesh::Motion* r = ref.find(k);
@@ -67,6 +69,42 @@ TEST(Mixer, MatchesSynthesizeAcrossChanges) {
     expect_matches(mixer, mixer.edits(), ReconstructMode::Plain);
     mixer.set_reconstruct_mode(ReconstructMode::Residual);
 
+    mixer.set_edits({});
+    mixer.update();
+    EXPECT_EQ(mixer.positions(0), d->motions[0].X);  // back to the input exactly
+  }
+}
+
+TEST(Mixer, TruncatedResidualIsScaledLikeTheBatchPath) {
+  // A truncated model (4 of 12 components): α changes must scale the residual r_j in the Mixer
+  // exactly as synthesize() does, and switching to ResidualMode::Kept must match it too.
+  for (Domain domain : {Domain::Velocity, Domain::Position}) {
+    auto d = std::make_shared<const Decomposition>(hand_decomposition({18, 14}, domain, 4));
+    Mixer mixer(d);
+    EditSpec e;
+    e.target_frames = {3, 11};
+    e.sources = {EditSource{1, {1, 9}, 1.0}};
+    e.alpha = 0.4;
+    e.selection = {.mode = SelectionMode::PerFrame, .p = 0.8};
+    mixer.set_edits({e});
+    mixer.update();
+    expect_matches(mixer, mixer.edits());
+    const Frames scaled = mixer.positions(0);
+    for (double alpha : {0.9, 0.2, 1.0}) {
+      mixer.set_weights(0, alpha, std::nullopt, true);
+      mixer.update();
+      expect_matches(mixer, mixer.edits());
+    }
+    mixer.set_residual_mode(ResidualMode::Kept);
+    expect_matches(mixer, mixer.edits(), ReconstructMode::Residual, ResidualMode::Kept);
+    mixer.set_weights(0, 0.4, std::nullopt, true);
+    mixer.update();
+    expect_matches(mixer, mixer.edits(), ReconstructMode::Residual, ResidualMode::Kept);
+    EXPECT_GT((mixer.positions(0) - scaled).cwiseAbs().maxCoeff(), 1e-9);  // r now unscaled
+    mixer.set_residual_mode(ResidualMode::Scaled);
+    expect_matches(mixer, mixer.edits());
+    EXPECT_LE((mixer.positions(0) - scaled).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(mixer.result().residual_scale(d->column(0, 5)), 0.4);
     mixer.set_edits({});
     mixer.update();
     EXPECT_EQ(mixer.positions(0), d->motions[0].X);  // back to the input exactly

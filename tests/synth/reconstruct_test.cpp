@@ -60,5 +60,71 @@ TEST(Reconstruct, ResidualIsLinearInTheEdit) {
   EXPECT_EQ(out.X.col(4), d.motions[0].X.col(4));
 }
 
+TEST(Reconstruct, ScaledResidualTreatsTheTruncatedPartLikeUnselectedComponents) {
+  // Weighted α, β = 0 over all components of frames [3, 9): every component is scaled by α, and
+  // with ResidualMode::Scaled so is what PCA dropped: x'_j = α x_j + (1 − α) mean exactly, as if
+  // nothing had been truncated. Kept leaves the residual r_j at full weight.
+  for (Domain domain : {Domain::Velocity, Domain::Position}) {
+    const Decomposition d = hand_decomposition({12, 10}, domain, /*components=*/4);
+    EditSpec e;
+    e.target_frames = {3, 9};
+    e.sources = {EditSource{1, {}, 1.0}};
+    e.alpha = 0.3;
+    e.beta = 0.0;
+    e.constrain = false;
+    const double alpha = 0.3;
+    const SynthesisResult scaled = synthesize(d, {e});
+    ASSERT_EQ(scaled.plans.size(), 1u);
+    EXPECT_DOUBLE_EQ(scaled.plans[0].residual, alpha);
+    EXPECT_DOUBLE_EQ(scaled.residual_scale(5), alpha);
+    EXPECT_DOUBLE_EQ(scaled.residual_scale(1), 1.0);
+    const SynthesisResult kept = synthesize(d, {e}, {.residual = ResidualMode::Kept});
+    const Eigen::MatrixXd x = d.data.leftCols(12);
+    const Eigen::MatrixXd r = truncation_residual(d, 0, 12);
+    ASSERT_GT(r.cwiseAbs().maxCoeff(), 1e-6);  // something was truncated
+    const Eigen::MatrixXd xs =
+        reconstruct_data(d, scaled.edited_sources, 0, {.residual_scale = scaled.residual_scale});
+    const Eigen::MatrixXd xk = reconstruct_data(d, kept.edited_sources, 0);
+    for (Index j = 0; j < 12; ++j) {
+      const bool edited = j >= 3 && j < 9;
+      const Eigen::VectorXd expect_scaled =
+          edited ? Eigen::VectorXd(alpha * x.col(j) + (1 - alpha) * d.model.mean)
+                 : Eigen::VectorXd(x.col(j));
+      EXPECT_LE((xs.col(j) - expect_scaled).cwiseAbs().maxCoeff(), 1e-12) << j;
+      const Eigen::VectorXd expect_kept =
+          edited ? Eigen::VectorXd(expect_scaled + (1 - alpha) * r.col(j))
+                 : Eigen::VectorXd(x.col(j));
+      EXPECT_LE((xk.col(j) - expect_kept).cwiseAbs().maxCoeff(), 1e-12) << j;
+    }
+    // The positions follow from the same data (integrated in the velocity domain).
+    const Frames p = to_positions(d, xs, 0);
+    EXPECT_LE((scaled.motions[0].X - p).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(Reconstruct, ScaledResidualIsOneForSwapAndAdd) {
+  const Decomposition d = hand_decomposition({10, 10}, Domain::Velocity, 4);
+  for (EditMode mode : {EditMode::Swap, EditMode::Add}) {
+    EditSpec e;
+    e.mode = mode;
+    e.sources = {EditSource{1, {}, 1.0}};
+    const SynthesisResult scaled = synthesize(d, {e});
+    const SynthesisResult kept = synthesize(d, {e}, {.residual = ResidualMode::Kept});
+    EXPECT_DOUBLE_EQ(scaled.plans[0].residual, 1.0);
+    EXPECT_EQ(scaled.motions[0].X, kept.motions[0].X) << to_string(mode);
+  }
+}
+
+TEST(Reconstruct, IdentityEditReproducesTheInputWithScaledResidual) {
+  const Decomposition d = hand_decomposition({10, 10}, Domain::Velocity, 4);
+  EditSpec e;
+  e.sources = {EditSource{1, {}, 1.0}};
+  e.alpha = 1.0;
+  e.beta = 0.0;
+  e.constrain = false;
+  const SynthesisResult r = synthesize(d, {e});
+  EXPECT_EQ(r.motions[0].X, d.motions[0].X);
+}
+
 }  // namespace
 }  // namespace clothmix::synth

@@ -1,9 +1,9 @@
 #pragma once
 // `clothmix demo`: the paper's results end to end on the shipped scenes (docs/demo.md). It runs the
 // recipes in examples/demo/*.toml — the same files `clothmix blend` runs as they are — with one
-// shared motion cache, so the flag and the drape are simulated once and the designer motion is
-// generated once, then writes every result (PC2 + OBJ, GLB), the plots (SVG) and
-// report.md / report.json into one output directory.
+// shared motion cache, so the flag and its breeze twin are simulated once and the designer motion
+// is generated once, then writes every result (PC2 + OBJ, GLB), the plots (SVG) and report.md /
+// report.json into one output directory.
 #include <string>
 #include <vector>
 
@@ -27,8 +27,9 @@ struct DemoOptions {
   std::string output_dir = "clothmix-demo";  ///< created; a previous demo output is replaced
   /// Directory holding the demo recipes (<id>.toml); empty = find_demo_dir("examples/demo").
   std::string recipes_dir;
-  /// Directory holding the scenes the recipes simulate (flag.toml, drape.toml): each recipe's
-  /// `scene` is looked up here by file name. Empty = find_demo_dir("scenes").
+  /// Directory holding the scenes the recipes simulate (flag.toml): each recipe's `scene` is
+  /// looked up here by file name first; one not found here is used as the recipe names it (the
+  /// demo-only examples/demo/flag_breeze.toml). Empty = find_demo_dir("scenes").
   std::string scenes_dir;
   /// The source tree, last place find_demo_dir looks (the CLI passes CLOTHMIX_SOURCE_DIR).
   std::string source_dir;

@@ -72,6 +72,19 @@ struct ReportPlot {
   std::string caption;  ///< what to look at
 };
 
+/// The paper's "p in 70–95 % barely matters" (METHOD.md §4.4), measured: two results of the same
+/// edit at a low and a high threshold, how far apart they are and how far each is from the target.
+struct ReportThreshold {
+  std::string selection;  ///< "per_frame" or "per_interval"
+  std::string low, high;  ///< result ids, e.g. "select_frame_p70", "select_frame_p95"
+  double p_low = 0, p_high = 0;
+  double between_mm = 0;  ///< RMS per-vertex distance between the two results
+  double low_to_target_mm = 0, high_to_target_mm = 0;  ///< each result's distance to the target
+  /// between_mm / mean(low_to_target_mm, high_to_target_mm): how much of the edit's effect the
+  /// threshold changes (0 = none; the demo asserts it is well below 1)
+  double ratio = 0;
+};
+
 /// Everything report.md and report.json contain.
 struct DemoReport {
   std::string title = "clothmix demo";
@@ -81,8 +94,9 @@ struct DemoReport {
   std::vector<ReportInput> inputs;
   std::vector<ReportResult> results;
   std::vector<ReportPlot> plots;
-  std::vector<std::string> findings;  ///< one-line observations, e.g. fig. 6's over-stretch
-  double seconds = 0;                 ///< total wall time
+  std::vector<std::string> findings;        ///< one-line observations, e.g. fig. 6's over-stretch
+  std::vector<ReportThreshold> thresholds;  ///< p low vs high, per selection kind
+  double seconds = 0;                       ///< total wall time
 };
 
 /// report.md: tables of the inputs and results (strain in %, heights and differences in mm),

@@ -29,8 +29,19 @@ Domain parse_domain(const std::string& text);
 struct DecomposeOptions {
   Domain domain = Domain::Velocity;  ///< METHOD.md §4.1 Decision
   ica::IcaOptions ica;               ///< components (0 = by variance, default 99.9 %), seed, …
-  ProgressCallback progress;         ///< also passed to ICA when ica.progress is empty
+  /// Over-learning guard: at least this many frames (concatenated columns N) per component,
+  /// a ≤ max(1, ⌊N / frames_per_component⌋). With fewer samples per dimension FastICA fits
+  /// single-frame spikes instead of motion (docs/recipes.md, "How many components": on the demo's
+  /// 288 frames, 131 components gave 125 spikes, 57 gave 30, 28 gave 3). A count chosen by
+  /// `variance` is capped there (noted in Decomposition::notes); an explicit ica.components above
+  /// it is kept, with a warning in Decomposition::warnings. 0 disables. Default 10.
+  int frames_per_component = 10;
+  ProgressCallback progress;  ///< also passed to ICA when ica.progress is empty
 };
+
+/// The component count decompose_motions uses for N columns: max(1, ⌊N / frames_per_component⌋),
+/// or no cap (a very large number) when frames_per_component ≤ 0.
+int component_cap(Index columns, int frames_per_component);
 
 /// Where one motion's columns sit in the concatenated data.
 struct MotionSpan {
@@ -52,6 +63,11 @@ struct Decomposition {
   std::vector<MotionSpan> spans;      ///< per motion: its columns in `data` / `model.sources`
   Eigen::MatrixXd data;               ///< x, m × N: the domain data that was decomposed
   ica::IcaModel model;                ///< A m × a, W a × m, s a × N, mean m
+  /// Things a user should know about the decomposition, e.g. that the variance target was capped
+  /// by DecomposeOptions::frames_per_component (with the numbers).
+  std::vector<std::string> notes;
+  /// Things a user should act on, e.g. an explicit component count above the over-learning cap.
+  std::vector<std::string> warnings;
 
   Index component_count() const { return model.sources.rows(); }
   Index column_count() const { return data.cols(); }

@@ -105,6 +105,11 @@ struct EditPlan {
   std::vector<std::vector<SourceColumn>> refs;  ///< K × n source columns j'_k
   std::vector<Eigen::MatrixXd> q;               ///< K of a × n selections (0/1) used for b^k
   Weights weights;                              ///< α, β actually used
+  /// Factor on the truncated residual r_j = x_j − mean − A s_j of every edited target column: the
+  /// a of a component that is not selected (α for Weighted, 1 for Add and Swap), so that what PCA
+  /// dropped is treated like the components the selection left out (METHOD.md §4.3 Decision;
+  /// ReconstructOptions::residual_scale).
+  double residual = 1;
 };
 
 /// A problem found in an EditSpec: `key` names the part ("target", "target_frames",

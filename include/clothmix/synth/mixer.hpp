@@ -20,8 +20,10 @@ struct ChangedFrames {
 class Mixer {
  public:
   /// Holds `decomposition` (shared, never modified). Every motion starts as its input.
+  /// `mode` and `residual` as in SynthesisOptions: the results equal synthesize()'s.
   explicit Mixer(std::shared_ptr<const Decomposition> decomposition,
-                 ReconstructMode mode = ReconstructMode::Residual);
+                 ReconstructMode mode = ReconstructMode::Residual,
+                 ResidualMode residual = ResidualMode::Scaled);
 
   const Decomposition& decomposition() const { return *d_; }
 
@@ -39,7 +41,10 @@ class Mixer {
   void set_mode(std::size_t index, EditMode mode);
   void set_target_frames(std::size_t index, FrameRange frames);
   void set_source_frames(std::size_t index, std::size_t source, FrameRange frames);
+  /// Switches the reconstruction (residual / plain) or what residual reconstruction does with
+  /// the truncated residual, and re-applies the edits at once (update(); throws as it does).
   void set_reconstruct_mode(ReconstructMode mode);
+  void set_residual_mode(ResidualMode mode);
 
   std::size_t edit_count() const { return edits_.size(); }
   const std::vector<EditSpec>& edits() const { return edits_; }
@@ -63,9 +68,11 @@ class Mixer {
 
  private:
   void rebuild_all_positions();
+  void reapply();  ///< positions back to the bases, then every edit applied again
 
   std::shared_ptr<const Decomposition> d_;
   ReconstructMode mode_;
+  ResidualMode residual_mode_;
   std::vector<EditSpec> edits_;
   bool dirty_ = true;
   std::vector<EditPlan> plans_;
@@ -76,6 +83,11 @@ class Mixer {
   /// Per motion, a × F: Δs (position domain) or its running sum from frame 1 (velocity domain)
   /// currently applied to positions_.
   std::vector<Eigen::MatrixXd> applied_;
+  /// Per motion, F: ρ_j − 1, the residual factor currently applied (ResidualMode::Scaled).
+  std::vector<Eigen::VectorXd> applied_rho_;
+  /// Per motion, m × F: the truncated residual r (truncation_residual), computed the first time
+  /// an edit scales it (empty until then).
+  std::vector<Eigen::MatrixXd> residual_;
 };
 
 }  // namespace clothmix::synth

@@ -18,12 +18,38 @@ enum class ReconstructMode {
 std::string to_string(ReconstructMode mode);                      ///< "residual", "plain"
 ReconstructMode parse_reconstruct_mode(const std::string& text);  ///< throws UsageError
 
-struct ReconstructOptions {
-  ReconstructMode mode = ReconstructMode::Residual;
+/// What residual reconstruction does with the truncated residual r_j = x_j − mean − A s_j (the
+/// part of column j that PCA reduction dropped) of an edited column (METHOD.md §4.3 Decision).
+enum class ResidualMode {
+  /// Default: x'_j = x_j + A (s'_j − s_j) + (ρ_j − 1) r_j, with ρ_j the edit's factor for the
+  /// components it does not select (EditPlan::residual: α for weighted edits, 1 for add and swap).
+  /// The dropped part is treated like a non-selected component; equal to Kept when ρ = 1 and to
+  /// A s' + mean when nothing was truncated.
+  Scaled,
+  Kept,  ///< x'_j = x_j + A (s'_j − s_j): r_j at full weight whatever α is
 };
 
+std::string to_string(ResidualMode mode);                   ///< "scaled", "kept"
+ResidualMode parse_residual_mode(const std::string& text);  ///< throws UsageError
+
+struct ReconstructOptions {
+  ReconstructMode mode = ReconstructMode::Residual;
+  /// Residual mode: per global column (N entries) the factor ρ_j on the truncated residual r_j
+  /// (ResidualMode::Scaled); empty = 1 everywhere (r kept). synthesize() fills it from the plans.
+  Eigen::VectorXd residual_scale;
+};
+
+/// Per global column (N), the product of EditPlan::residual over the plans that edit it (1 for
+/// columns no plan edits).
+Eigen::VectorXd residual_scale(const Decomposition& d, const std::vector<EditPlan>& plans);
+
+/// The truncated residual r = x − mean 1ᵀ − A s over global columns [begin, end): m × (end −
+/// begin); zero (to rounding) when no component was dropped.
+Eigen::MatrixXd truncation_residual(const Decomposition& d, Index begin, Index end);
+
 /// The domain data x' (m × F) of motion `motion` from edited sources `edited` (a × N):
-/// Residual updates only the columns where `edited` differs from d.model.sources.
+/// Residual updates only the columns where `edited` differs from d.model.sources or the residual
+/// factor (options.residual_scale) is not 1.
 Eigen::MatrixXd reconstruct_data(const Decomposition& d,
                                  const Eigen::Ref<const Eigen::MatrixXd>& edited, int motion,
                                  const ReconstructOptions& options = {});
@@ -42,6 +68,7 @@ mesh::Motion reconstruct_motion(const Decomposition& d,
 
 struct SynthesisOptions {
   ReconstructMode reconstruct = ReconstructMode::Residual;  ///< METHOD.md §4.3 Decision
+  ResidualMode residual = ResidualMode::Scaled;             ///< residual reconstruction only
   ProgressCallback progress;
 };
 
@@ -52,6 +79,9 @@ struct SynthesisResult {
   std::vector<int> plan_edit;         ///< per plan: index of the EditSpec it came from
   std::vector<int> edited_motions;    ///< motions changed by some plan, ascending
   std::vector<mesh::Motion> motions;  ///< per edited motion (same order): the reconstruction
+  /// Per global column (N), the factor ρ_j applied to the truncated residual (residual_scale();
+  /// all 1 with ResidualMode::Kept or plain reconstruction).
+  Eigen::VectorXd residual_scale;
   /// The reconstruction of `motion`, or nullptr when it was not edited.
   const mesh::Motion* find(int motion) const;
   /// q of plan `plan` as a × n (the union over its sources: 1 where any source mixes i at j).

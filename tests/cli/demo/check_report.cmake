@@ -122,10 +122,30 @@ foreach(kind frame interval)
   endif()
 endforeach()
 
+# "p in 70–95 % barely matters" (METHOD.md §4.4): with α fixed (β = (1 − α)/p), the results at
+# p = 0.7 and 0.95 are closer to each other than half of what the edit changes (each one's RMS
+# distance to the flag), per frame and per interval.
+string(JSON n_thresholds LENGTH "${json}" thresholds)
+if(n_thresholds LESS 2)
+  message(FATAL_ERROR "report.json lists ${n_thresholds} threshold comparisons (expected 2)")
+endif()
+set(ratios "")
+math(EXPR last "${n_thresholds} - 1")
+foreach(k RANGE ${last})
+  string(JSON sel GET "${json}" thresholds ${k} selection)
+  string(JSON ratio GET "${json}" thresholds ${k} ratio)
+  string(JSON between GET "${json}" thresholds ${k} between_mm)
+  if(NOT ratio GREATER 0 OR NOT ratio LESS 0.5)
+    message(FATAL_ERROR "${sel}: p = 0.7 and 0.95 differ by ${between} mm, a ratio of ${ratio} "
+                        "to the edit's effect (expected 0 < ratio < 0.5: results barely differ)")
+  endif()
+  list(APPEND ratios "${sel} ${ratio}")
+endforeach()
+
 # The simulated flag stays above the ground.
 string(JSON h GET "${json}" inputs 0 measures min_height_m)
 if(NOT h GREATER 0)
   message(FATAL_ERROR "first input's lowest point ${h} m is not above the ground")
 endif()
 message(STATUS "demo --quick: ${n_results} results, ${n_plots} plots; fig6 stretch ${c} < ${u}; "
-               "identity ${id_flag} mm")
+               "identity ${id_flag} mm; p 0.7 vs 0.95 ratio: ${ratios}")
