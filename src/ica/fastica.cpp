@@ -415,6 +415,7 @@ WhitenOptions whiten_options(const IcaOptions& o) {
   WhitenOptions w;
   w.components = o.components;
   w.variance = o.variance;
+  w.max_components = o.max_components;
   w.route = o.route;
   w.oversampling = o.oversampling;
   w.power_iterations = o.power_iterations;
@@ -495,6 +496,7 @@ IcaModel decompose_impl(const Mat& x, const IcaOptions& o) {
   report.seconds_whiten = seconds_since(t0);
   report.components = int(wh.z.rows());
   report.explained_variance = wh.explained;
+  report.variance_components = wh.variance_components;
   report.whitening_route = wh.route;
   report.rank = wh.rank;
   const auto t1 = Clock::now();

@@ -106,23 +106,36 @@ int count_rank(const Eigen::VectorXd& sigma, double tol) {
   return r;
 }
 
+int count_components(const Eigen::VectorXd& sigma, int rank, double total_ss,
+                     const WhitenOptions& o, Index m, Index n, int& wanted);
+
 /// a from the options: explicit count (checked against the rank) or the smallest count whose
-/// squared singular values reach `variance` of total_ss (capped at the rank).
-int choose_components(const Eigen::VectorXd& sigma, int rank, double total_ss,
-                      const WhitenOptions& o, Index m, Index n) {
+/// squared singular values reach `variance` of total_ss (capped at the rank and at
+/// max_components); sets w.variance_components.
+int choose_components(const Eigen::VectorXd& sigma, const WhitenOptions& o, Index m, Index n,
+                      Whitening& w) {
+  const int a = count_components(sigma, w.rank, w.total_ss, o, m, n, w.variance_components);
+  return o.components == 0 && o.max_components > 0 ? std::min(a, o.max_components) : a;
+}
+
+int count_components(const Eigen::VectorXd& sigma, int rank, double total_ss,
+                     const WhitenOptions& o, Index m, Index n, int& wanted) {
   if (o.components > 0) {
     if (o.components > rank)
       throw UsageError(fmt::format(
           "ica: {} components requested but the centred {} × {} data have numerical rank {} "
           "(expected at most {} components)",
           o.components, m, n, rank, rank));
+    wanted = o.components;
     return o.components;
   }
   double acc = 0;
   for (int i = 0; i < rank; ++i) {
     acc += sigma(i) * sigma(i);
-    if (acc >= o.variance * total_ss) return i + 1;
+    if (acc >= o.variance * total_ss) return wanted = i + 1;
   }
+  // Not reached: the whole rank, or (a truncated randomized basis) more than was computed.
+  wanted = rank < std::min(m, n - 1) && rank == sigma.size() ? -1 : rank;
   return rank;
 }
 
@@ -134,6 +147,9 @@ void validate(Index m, Index n, bool finite, const WhitenOptions& o) {
     throw UsageError(fmt::format(
         "ica: the input has {} column(s) (expected at least 2 columns = samples/frames)", n));
   if (!finite) throw UsageError("ica: the input contains NaN or Inf (expected finite values)");
+  if (o.max_components < 0)
+    throw UsageError(
+        fmt::format("ica: max_components = {} (expected ≥ 0; 0 = no cap)", o.max_components));
   if (o.components < 0)
     throw UsageError(
         fmt::format("ica: components = {} (expected ≥ 0; 0 = by variance)", o.components));
@@ -168,7 +184,7 @@ void whiten_gram(const CentredBlocks<Scalar>& xc, const WhitenOptions& o, Whiten
   Eigen::VectorXd sigma(n);
   for (Index i = 0; i < n; ++i) sigma(i) = std::sqrt(std::max(0.0, es.eigenvalues()(n - 1 - i)));
   w.rank = std::min<int>(count_rank(sigma, o.rank_tolerance), int(std::min(m, n - 1)));
-  const int a = choose_components(sigma, w.rank, w.total_ss, o, m, n);
+  const int a = choose_components(sigma, o, m, n, w);
   Eigen::MatrixXd v(n, a);
   for (int i = 0; i < a; ++i) v.col(i) = es.eigenvectors().col(n - 1 - i);
   w.singular = sigma.head(a);
@@ -189,8 +205,9 @@ template <typename Scalar>
 void whiten_randomized(const CentredBlocks<Scalar>& xc, const WhitenOptions& o, Whitening& w) {
   const Index m = xc.rows(), n = xc.cols();
   const Index limit = std::min(m, n);
-  Index l = o.components > 0 ? std::min<Index>(o.components + o.oversampling, limit)
-                             : std::min<Index>(64, limit);
+  // The basis: the count (or the cap of a count by variance) plus oversampling, else 64 to start.
+  const int known = o.components > 0 ? o.components : o.max_components;
+  Index l = known > 0 ? std::min<Index>(known + o.oversampling, limit) : std::min<Index>(64, limit);
   Rng rng = Rng(o.seed).split(0x5EED);
   Eigen::MatrixXd buf, y(m, 0);
   for (;;) {
@@ -228,14 +245,14 @@ void whiten_randomized(const CentredBlocks<Scalar>& xc, const WhitenOptions& o, 
     const Eigen::VectorXd sigma = svd.singularValues();
     w.rank = std::min<int>(count_rank(sigma, o.rank_tolerance), int(std::min(m, n - 1)));
     // By variance: grow the basis until the target is reached or the basis is complete.
-    if (o.components == 0 && l < limit && w.rank == l) {
+    if (o.components == 0 && o.max_components == 0 && l < limit && w.rank == l) {
       const double got = sigma.squaredNorm();
       if (got < o.variance * w.total_ss) {
         l = std::min<Index>(2 * l, limit);
         continue;
       }
     }
-    const int a = choose_components(sigma, w.rank, w.total_ss, o, m, n);
+    const int a = choose_components(sigma, o, m, n, w);
     w.singular = sigma.head(a);
     const Eigen::MatrixXd qy = qr.householderQ() * Eigen::MatrixXd::Identity(m, l);
     w.basis.noalias() = qy * svd.matrixU().leftCols(a);
@@ -258,7 +275,7 @@ void whiten_dense(const CentredBlocks<Scalar>& xc, const WhitenOptions& o, White
   Eigen::BDCSVD<Eigen::MatrixXd> svd(c, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd sigma = svd.singularValues();
   w.rank = std::min<int>(count_rank(sigma, o.rank_tolerance), int(std::min(m, n - 1)));
-  const int a = choose_components(sigma, w.rank, w.total_ss, o, m, n);
+  const int a = choose_components(sigma, o, m, n, w);
   w.singular = sigma.head(a);
   w.basis = svd.matrixU().leftCols(a);
   w.z = std::sqrt(double(n)) * svd.matrixV().leftCols(a).transpose();
@@ -277,7 +294,8 @@ Whitening whiten_impl(const Eigen::Ref<const Eigen::Matrix<Scalar, -1, -1>>& x,
   CentredBlocks<Scalar> xc(x, w.mean);
   WhitenRoute route = o.route;
   if (route == WhitenRoute::Auto)
-    route = choose_route(x.rows(), x.cols(), o.components, o.oversampling, o.power_iterations);
+    route = choose_route(x.rows(), x.cols(), o.components > 0 ? o.components : o.max_components,
+                         o.oversampling, o.power_iterations);
   switch (route) {
     case WhitenRoute::Gram:
       whiten_gram(xc, o, w);

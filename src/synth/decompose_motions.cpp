@@ -5,7 +5,6 @@
 #include <limits>
 
 #include "clothmix/core/progress.hpp"
-#include "clothmix/ica/whiten.hpp"
 #include "clothmix/synth/decompose.hpp"
 #include "synth/detail.hpp"
 
@@ -37,22 +36,7 @@ Decomposition decompose_motions(std::vector<mesh::Motion> motions,
         "components = {} or fewer",
         ica.components, n, options.frames_per_component, cap, cap));
   } else if (ica.components == 0 && cap < std::min<Index>(x.rows(), n)) {
-    // The count the variance target asks for (the same PCA as ICA's own whitening).
-    const ica::Whitening w = ica::whiten(x, {.components = 0,
-                                             .variance = ica.variance,
-                                             .route = ica.route,
-                                             .oversampling = ica.oversampling,
-                                             .power_iterations = ica.power_iterations,
-                                             .seed = ica.seed,
-                                             .rank_tolerance = ica.rank_tolerance});
-    const int wanted = static_cast<int>(w.z.rows());
-    if (wanted > cap) {
-      ica.components = cap;
-      notes.push_back(fmt::format(
-          "variance {:.6g} needs {} components but {} frames allow at most {} (1 per {} frames, "
-          "frames_per_component); using {}",
-          ica.variance, wanted, n, cap, options.frames_per_component, cap));
-    }
+    ica.max_components = cap;  // one whitening: by variance, at most the cap
   }
   ica::IcaModel model = ica::decompose(x, ica);
   report_progress(options.progress,
@@ -61,9 +45,15 @@ Decomposition decompose_motions(std::vector<mesh::Motion> motions,
                    .detail = std::to_string(model.sources.rows()) + " components"});
   Decomposition d =
       detail::assemble(std::move(motions), options.domain, std::move(x), std::move(model));
-  if (!notes.empty()) {
-    notes.back() +=
-        fmt::format(" ({:.3f}% of the variance)", 100 * d.model.report.explained_variance);
+  const ica::IcaReport& r = d.model.report;
+  if (ica.max_components > 0 && r.variance_components != r.components) {
+    notes.push_back(fmt::format(
+        "variance {:.6g} needs {} components but {} frames allow at most {} (1 per {} frames, "
+        "frames_per_component); using {} ({:.3f}% of the variance)",
+        ica.variance,
+        r.variance_components > 0 ? std::to_string(r.variance_components)
+                                  : "more than " + std::to_string(cap),
+        n, cap, options.frames_per_component, r.components, 100 * r.explained_variance));
   }
   d.notes = std::move(notes);
   d.warnings = std::move(warnings);

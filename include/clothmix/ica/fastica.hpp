@@ -29,6 +29,7 @@ enum class InitMode { Random, Identity, Given };
 struct IcaOptions {
   int components = 0;       ///< a; 0 = choose by `variance`
   double variance = 0.999;  ///< retained variance when components == 0 (METHOD.md §3 Decision)
+  int max_components = 0;   ///< by variance: at most this many (0 = no cap; WhitenOptions)
   Algorithm algorithm = Algorithm::Parallel;
   Nonlinearity fun = Nonlinearity::LogCosh;
   double logcosh_alpha = 1.0;  ///< α of G(u) = log cosh(α u) / α, in [1, 2]
@@ -94,7 +95,8 @@ struct IcaRun {
 
 struct IcaReport {
   int components = 0;
-  double explained_variance = 0;           ///< fraction of total variance kept by whitening
+  double explained_variance = 0;  ///< fraction of total variance kept by whitening
+  int variance_components = 0;    ///< Whitening::variance_components (what `variance` asked for)
   std::vector<double> component_variance;  ///< per component (output order), fraction of total
   int iterations = 0;                      ///< of the kept run
   double final_change = 0;

@@ -21,6 +21,9 @@ enum class WhitenRoute {
 struct WhitenOptions {
   int components = 0;       ///< a; 0 = choose by `variance`
   double variance = 0.999;  ///< retained variance fraction when components == 0
+  /// By variance: at most this many components (0 = no cap); Whitening::variance_components
+  /// says what the target alone asked for.
+  int max_components = 0;
   WhitenRoute route = WhitenRoute::Auto;
   int oversampling = 10;         ///< randomized: basis size l = a + oversampling
   int power_iterations = 1;      ///< randomized: q ≥ 1 passes of Xcᵀ Xc
@@ -37,7 +40,11 @@ struct Whitening {
   double total_ss = 0;       ///< ‖Xc‖_F², the total sum of squares
   double explained = 0;      ///< Σ σ_i² / total_ss
   int rank = 0;              ///< numerical rank (for the randomized route: found within l)
-  std::string route;         ///< "gram", "randomized" or "dense"
+  /// By variance: the count the target asks for before max_components caps it; −1 when the
+  /// target is not reached within the computed basis (the randomized route stops at the cap).
+  /// Equal to the component count when chosen by count.
+  int variance_components = 0;
+  std::string route;  ///< "gram", "randomized" or "dense"
 };
 
 /// Centres x (m × N) by rows and whitens it to a components. Throws UsageError for NaN/Inf, fewer
