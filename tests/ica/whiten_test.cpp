@@ -131,6 +131,23 @@ TEST(Whiten, ByVarianceKeepsTheSmallestCountReachingTheTarget) {
   EXPECT_EQ(w.z.rows(), 5);
 }
 
+TEST(Whiten, MaxComponentsCapsACountByVarianceOnEveryRoute) {
+  const Eigen::MatrixXd x = low_rank_plus_noise(150, 80, 5, 1e-3, 9);
+  for (WhitenRoute route : {WhitenRoute::Gram, WhitenRoute::Dense, WhitenRoute::Randomized}) {
+    WhitenOptions o;
+    o.variance = 0.999;
+    o.route = route;
+    o.max_components = 3;
+    const Whitening w = whiten(x, o);
+    EXPECT_EQ(w.z.rows(), 3) << w.route;
+    EXPECT_LT(w.explained, 0.999) << w.route;
+    // The count the target asked for (the randomized basis, cap + oversampling, holds it too).
+    EXPECT_EQ(w.variance_components, 5) << w.route;
+    o.max_components = 8;  // above what the target needs: no effect
+    EXPECT_EQ(whiten(x, o).z.rows(), 5) << w.route;
+  }
+}
+
 TEST(Whiten, Float32StorageMatchesDouble) {
   const Eigen::MatrixXd x = low_rank_plus_noise(300, 120, 8, 1e-2, 21);
   const Eigen::MatrixXf xf = x.cast<float>();
