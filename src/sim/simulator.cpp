@@ -28,7 +28,7 @@ struct ClothSimulator::Impl {
   Points x, v;
   double t = 0;
   int frame = 0;
-  std::vector<char> released;        // contact released after pulling (per vertex)
+  std::vector<char> state;           // detail::ContactState per vertex (released, sticking)
   Eigen::VectorXd accel;             // last Δv / h, warm start of the next CG
   std::optional<SelfCollider> self;  // with solver.self_collision
 
@@ -40,7 +40,7 @@ struct ClothSimulator::Impl {
     } else {
       v = Points::Zero(3, n);
     }
-    released.assign(static_cast<std::size_t>(n), 0);
+    state.assign(static_cast<std::size_t>(n), detail::kFree);
     if (s.solver.self_collision) {
       Eigen::VectorXd inv = system.mass().cwiseInverse();
       for (const auto& p : s.pins)
@@ -68,7 +68,7 @@ struct ClothSimulator::Impl {
   void take(detail::StepOutcome& r) {
     x = std::move(r.x);
     v = std::move(r.v);
-    released = std::move(r.released);
+    state = std::move(r.state);
   }
 };
 
@@ -100,7 +100,7 @@ FrameStats ClothSimulator::current_stats() const {
 
 ClothSimulator::StepReport ClothSimulator::step_once(double h) {
   Impl& s = *impl_;
-  auto r = s.system.step(s.x, s.v, s.t, h, s.released);
+  auto r = s.system.step(s.x, s.v, s.t, h, s.state);
   StepReport out;
   out.cg_iterations = r.cg_iterations;
   out.cg_converged = r.cg_converged;
@@ -124,9 +124,9 @@ FrameStats ClothSimulator::step() {
   std::function<void(double, int)> advance = [&](double h, int depth) {
     const Points x0 = s.x, v0 = s.v;
     const double t0 = s.t;
-    const auto released0 = s.released;
+    const auto state0 = s.state;
     const Eigen::VectorXd guess = s.accel.size() ? Eigen::VectorXd(s.accel * h) : Eigen::VectorXd();
-    auto r = s.system.step(s.x, s.v, s.t, h, s.released, s.accel.size() ? &guess : nullptr);
+    auto r = s.system.step(s.x, s.v, s.t, h, s.state, s.accel.size() ? &guess : nullptr);
     st.cg_iterations += r.cg_iterations;
     const bool fatal = !r.finite || r.too_fast;
     const int self_pairs = s.resolve_self(x0, r, h).pairs;
@@ -155,7 +155,7 @@ FrameStats ClothSimulator::step() {
     s.x = x0;
     s.v = v0;
     s.t = t0;
-    s.released = released0;
+    s.state = state0;
     advance(0.5 * h, depth + 1);
     advance(0.5 * h, depth + 1);
   };

@@ -331,7 +331,7 @@ void ClothSystem::assemble(const Points& x, const Points& v, double t, double h,
 }
 
 Filter ClothSystem::constraints(const Points& x, const Points& v, double t, double h,
-                                const std::vector<char>& released, std::vector<int>* contact_of,
+                                const std::vector<char>& state, std::vector<int>* contact_of,
                                 std::vector<Vec3>* contact_normal) const {
   Filter flt;
   flt.s.assign(static_cast<std::size_t>(n_), Mat3::Identity());
@@ -360,7 +360,7 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
       // a step and being pushed back: rest jitter) or would cross it during the step.
       const bool near = d < 1.01 * thick || d + h * vn < thick;
       if (!near) continue;
-      if (released[static_cast<std::size_t>(i)] && d >= 0) continue;
+      if (state[static_cast<std::size_t>(i)] == kReleased && d >= 0) continue;
       if (d < best_d) {
         best_d = d;
         best = static_cast<int>(c);
@@ -369,6 +369,17 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
     }
     if (best >= 0) {
       const Vec3 nrm = best_n;
+      const double vn = v.col(i).dot(nrm);
+      const double target_vn = (thick - best_d) / h;
+      if (state[static_cast<std::size_t>(i)] == kSticking) {
+        // Static friction: the whole velocity is prescribed — the normal part lands the vertex
+        // at the thickness, the tangential part stops it (the collider does not move).
+        flt.s[static_cast<std::size_t>(i)].setZero();
+        flt.z.segment<3>(3 * i) = target_vn * nrm - v.col(i);
+        if (contact_of) (*contact_of)[static_cast<std::size_t>(i)] = best;
+        if (contact_normal) (*contact_normal)[static_cast<std::size_t>(i)] = nrm;
+        continue;
+      }
       flt.s[static_cast<std::size_t>(i)] = Mat3::Identity() - nrm * nrm.transpose();
       // Exact for axis-aligned normals (the ground): zero the component instead of subtracting.
       for (int a = 0; a < 3; ++a) {
@@ -377,8 +388,6 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
           flt.s[static_cast<std::size_t>(i)](a, a) = 0;
         }
       }
-      const double vn = v.col(i).dot(nrm);
-      const double target_vn = (thick - best_d) / h;
       flt.z.segment<3>(3 * i) = (target_vn - vn) * nrm;
       if (contact_of) (*contact_of)[static_cast<std::size_t>(i)] = best;
       if (contact_normal) (*contact_normal)[static_cast<std::size_t>(i)] = nrm;
@@ -394,15 +403,14 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
 }
 
 StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double h,
-                              const std::vector<char>& released,
-                              const Eigen::VectorXd* guess) const {
+                              const std::vector<char>& state, const Eigen::VectorXd* guess) const {
   StepOutcome out;
   Eigen::VectorXd b;
   assemble_into_pattern(x, v, t, h, b, nullptr, nullptr);
   const Eigen::SparseMatrix<double>& A = pattern_;
   std::vector<int> contact_of;
   std::vector<Vec3> contact_normal;
-  const Filter flt = constraints(x, v, t, h, released, &contact_of, &contact_normal);
+  const Filter flt = constraints(x, v, t, h, state, &contact_of, &contact_normal);
   PcgOptions po;
   po.tolerance = scene_.solver.cg_tolerance;
   po.max_iterations = scene_.solver.cg_max_iterations;
@@ -420,31 +428,78 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     }
   }
   auto sol = filtered_pcg(A, b, flt, po, guess, pre);
+  out.cg_iterations = sol.report.iterations;
+  // Constraint impulses A Δv − b (N·s) on the constrained components: contact force and friction.
+  Eigen::VectorXd impulse = A * sol.x - b;
+  const auto friction_of = [&](Index i) {
+    return scene_.colliders[static_cast<std::size_t>(contact_of[static_cast<std::size_t>(i)])]
+        .friction;
+  };
+  // Static friction holds a sticking vertex (S = 0, Δv = z) while the tangential velocity it
+  // would gain if let go — its diagonal block of A against the tangential constraint impulse, the
+  // neighbours held — is within what friction removes in the step, μ j_n / m: the same Coulomb
+  // bound the sliding contacts are clamped by below, so the two states agree. (The bare cone
+  // |j_t| ≤ μ j_n is 10–100× stricter here: j_t carries h times the unbalanced elastic force of a
+  // stiff sheet, which a free vertex relaxes by moving a fraction of a millimetre; with it no
+  // contact stayed stuck for two steps running and the settled sheets kept jittering.)
+  const double* av = A.valuePtr();
+  const auto holds = [&](Index i, const Vec3& j, const Vec3& nrm, double jn, double mu) {
+    const Vec3 jt = j - jn * nrm;
+    Mat3 aii;
+    const auto& br = diag_blocks_[static_cast<std::size_t>(i)];
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) aii(r, c) = av[br.o[static_cast<std::size_t>(c)] + r];
+    Vec3 dvt = aii.llt().solve(-jt);
+    dvt -= dvt.dot(nrm) * nrm;
+    return dvt.norm() <= mu * jn / mass_(i);
+  };
   last_iterations_ = sol.report.iterations;
   if (rebuilt) fresh_iterations_ = sol.report.iterations;
-  out.cg_iterations = sol.report.iterations;
   out.cg_converged = sol.report.converged;
   const Eigen::VectorXd& dv = sol.x;
-  // Constraint impulses A Δv − b (N·s) on the constrained components: contact force and friction.
-  const Eigen::VectorXd impulse = A * dv - b;
   out.v = v;
   out.x = x;
-  out.released.assign(static_cast<std::size_t>(n_), 0);
+  out.state.assign(static_cast<std::size_t>(n_), kFree);
+  std::vector<char> held(static_cast<std::size_t>(n_), 0);
+  // Known limitation: with self-collision the contacts stay sliding-only Coulomb (no sticking,
+  // and the limiter's moves of contacts become velocity as before). Sticking contacts and
+  // unturned limiter moves stop the sheet sliding out on the ground, so the drape_self pile folds
+  // into tight creases that the self-collision pass resolves with pushes over its 1 cm step
+  // criterion (32×32: 20 steps per frame instead of 1.9); see docs/simulation.md.
+  const bool sticking = !scene_.solver.self_collision;
   const double thick = scene_.solver.thickness;
   for (Index i = 0; i < n_; ++i) {
     Vec3 vi = v.col(i) + dv.segment<3>(3 * i);
     const int c = contact_of[static_cast<std::size_t>(i)];
     if (c >= 0) {
       const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
-      const double jn = impulse.segment<3>(3 * i).dot(nrm);
-      if (jn < 0) out.released[static_cast<std::size_t>(i)] = 1;  // pulling: let go next step
-      // Coulomb friction on the tangential velocity, limited by μ · normal impulse.
-      const double mu = scene_.colliders[static_cast<std::size_t>(c)].friction;
-      const Vec3 vt = vi - vi.dot(nrm) * nrm;
-      const double lt = vt.norm();
-      const double dvmax = mu * std::max(jn, 0.0) / mass_(i);
-      Vec3 vt_new = lt <= dvmax ? Vec3::Zero() : Vec3(vt * (1.0 - dvmax / std::max(lt, 1e-300)));
-      vi = vi.dot(nrm) * nrm + vt_new;
+      const Vec3 j = impulse.segment<3>(3 * i);
+      const double jn = j.dot(nrm);
+      const double mu = friction_of(i);
+      char& next = out.state[static_cast<std::size_t>(i)];
+      if (state[static_cast<std::size_t>(i)] == kSticking) {
+        // Held by the solve (Δv = z exactly): it stays stuck while friction can hold it, else it
+        // slides (1D filter and Coulomb clamp) from the next step on.
+        if (jn < 0) {
+          next = kReleased;
+        } else if (holds(i, j, nrm, jn, mu)) {
+          next = kSticking;
+          held[static_cast<std::size_t>(i)] = 1;
+        }
+      } else {
+        if (jn < 0) next = kReleased;  // pulling: let go next step
+        // Coulomb friction on the tangential velocity, limited by μ · normal impulse.
+        const Vec3 vt = vi - vi.dot(nrm) * nrm;
+        const double lt = vt.norm();
+        const double dvmax = mu * std::max(jn, 0.0) / mass_(i);
+        Vec3 vt_new = lt <= dvmax ? Vec3::Zero() : Vec3(vt * (1.0 - dvmax / std::max(lt, 1e-300)));
+        vi = vi.dot(nrm) * nrm + vt_new;
+        if (sticking && lt <= dvmax && jn > 0) {
+          // Friction stopped it: it is held this step and sticks from the next step on.
+          next = kSticking;
+          held[static_cast<std::size_t>(i)] = 1;
+        }
+      }
       out.x.col(i) = x.col(i) + h * vi;
       // The normal velocity that carried the vertex onto the surface is spent (inelastic).
       const double vn = vi.dot(nrm);
@@ -454,11 +509,23 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     }
     out.v.col(i) = vi;
   }
-  // Strain limiting, then the velocities that go with the corrected positions.
+  // Strain limiting, then the velocities that go with the corrected positions. Contacts that
+  // static friction holds this step do not move (the limiter would otherwise slide them past
+  // friction: the drape's creep over the sphere).
   if (scene_.material.strain_limit > 0) {
     const Points before = out.x;
-    limit_strain(out.x, scene_.material.strain_limit, scene_.solver.strain_limit_sweeps);
-    out.v += (out.x - before) / h;
+    limit_strain(out.x, scene_.material.strain_limit, scene_.solver.strain_limit_sweeps, &held);
+    for (Index i = 0; i < n_; ++i) {
+      Vec3 dvl = (out.x.col(i) - before.col(i)) / h;
+      const int c = contact_of[static_cast<std::size_t>(i)];
+      if (c >= 0 && sticking) {
+        // A sliding contact's limiter move is not turned into a tangential velocity: friction
+        // takes it (before, `v += Δx / h` on contacts drove the drop's 32×32 slide).
+        const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
+        dvl = dvl.dot(nrm) * nrm;
+      }
+      out.v.col(i) += dvl;
+    }
   }
   // Pins land exactly on their path.
   for (std::size_t p = 0; p < scene_.pins.size(); ++p) {
@@ -553,7 +620,8 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
   return true;
 }
 
-int ClothSystem::limit_strain(Points& x, double limit, int sweeps) const {
+int ClothSystem::limit_strain(Points& x, double limit, int sweeps,
+                              const std::vector<char>* held) const {
   // Sweeps stop once no edge was more than this fraction of the limit outside the band
   // [1 − s, 1 + s] l0 (every edge outside it is still corrected): the last sweeps of a converging
   // limiter make corrections of a few 1e-5 in strain and cost as much as the first, while an
@@ -573,8 +641,12 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps) const {
       const double lmin = (1 - limit) * rest_lengths_(e);
       if (l <= lmax && l >= lmin) continue;
       const double target = l > lmax ? lmax : lmin;
-      const double wa = pinned_[static_cast<std::size_t>(a)] >= 0 ? 0.0 : 1.0 / mass_(a);
-      const double wb = pinned_[static_cast<std::size_t>(b)] >= 0 ? 0.0 : 1.0 / mass_(b);
+      const auto fixed = [&](int i) {
+        return pinned_[static_cast<std::size_t>(i)] >= 0 ||
+               (held && (*held)[static_cast<std::size_t>(i)]);
+      };
+      const double wa = fixed(a) ? 0.0 : 1.0 / mass_(a);
+      const double wb = fixed(b) ? 0.0 : 1.0 / mass_(b);
       if (wa + wb == 0) continue;
       const Vec3 corr = ((l - target) / (std::max(l, 1e-300) * (wa + wb))) * d;
       x.col(a) += wa * corr;

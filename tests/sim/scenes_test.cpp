@@ -3,6 +3,9 @@
 // range, and the look does not depend on the resolution.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "clothmix/mesh/measures.hpp"
 #include "clothmix/mesh/topology.hpp"
 #include "clothmix/sim/scene.hpp"
@@ -65,11 +68,12 @@ TEST(Scenes, FlagKeepsFlutteringAtOneStepPerFrame) {
 
 TEST(Scenes, DrapeStrainStaysWithinBlendersRange) {
   // The cotton drape's p99 edge strain over its first two seconds (the impact on the sphere and
-  // the folding skirt) at most 1 %, the largest below 10 % (measured 0.81 % / 1.6 %). At 64×64
-  // the same scene measured 1.04 % before the strain limiter's sweep cap went from a fixed 64 to
-  // "until no edge is a quarter of the limit out, at most 128" (0.89 % after; bench command in
-  // docs/simulation.md); 32×32 stays within 1 % either way, so this guards the model, it does not
-  // reproduce the 64×64 figure.
+  // the folding skirt) at most 1 %, the largest below 10 % (measured 0.87 % / 9.1 %; the largest
+  // is at the landing on the sphere, between contacts the limiter holds; 0.81 % / 1.6 % before
+  // sticking contacts). At 64×64 the same scene measured 1.04 % before the strain limiter's sweep
+  // cap went from a fixed 64 to "until no edge is a quarter of the limit out, at most 128" (0.89 %
+  // after; bench command in docs/simulation.md); 32×32 stays within 1 % either way, so this guards
+  // the model, it does not reproduce the 64×64 figure.
   const Scene s =
       load_scene(kScenes + "drape.toml", SceneOverrides{.frames = 48, .resolution = 32});
   const SimResult r = simulate(s);
@@ -79,26 +83,77 @@ TEST(Scenes, DrapeStrainStaysWithinBlendersRange) {
   EXPECT_LT(st.max, 0.10);
 }
 
-// DISABLED: the drape's bounding box differs by several cm between 16×16 and 32×32 (issue 3 asks
-// for a few cm). The symmetric drape is chaotic: moving the sheet by 2 mm at the same resolution
-// changes the bounding box at frame 72–120 by 5–20 cm (docs/simulation.md, "Same look across
-// resolutions", has the measurements), so a few-cm comparison between resolutions cannot pass on
-// this scene whatever the model does. Part of the difference is a real defect: the strain limiter
-// moves vertices that static friction holds, so the drape creeps over the sphere (centroid 4–11
-// cm off the axis by frame 120); charging the limiter's moves to the friction budget removed the
-// creep (≤ 1.7 cm) but raised the 64×64 p99 strain (drop 0.93 → 1.3–2.0 %) and was not kept.
-TEST(Scenes, DISABLED_DrapeLooksTheSameAt16And32) {
+// Same look across resolutions (issue 3). Before sticking contacts the 32×32 drop kept sliding at
+// about 0.9 m/s (the strain limiter's moves of contact vertices, turned into velocity, drove it)
+// and settled 86 cm from the 16×16 one; now both stop where they land. Measured (96 frames): lower
+// corner 16 vs 32 3.2 cm apart, upper corner 5.7 cm (2.4 cm on the ground, the rest is the height
+// of the fold the 32×32 sheet keeps: 9.5 cm against 4.4 cm), centroids 1.6 cm, kinetic energy
+// 3e-17 / 1.4e-8 J. The footprint is asserted at 5 cm and the height below 12 cm (flat).
+TEST(Scenes, DropLooksTheSameAt16And32) {
   std::pair<Vec3, Vec3> box[2];
+  Vec3 centroid[2];
   int k = 0;
   for (int res : {16, 32}) {
     const Scene s =
-        load_scene(kScenes + "drape.toml", SceneOverrides{.frames = 72, .resolution = res});
+        load_scene(kScenes + "drop.toml", SceneOverrides{.frames = 96, .resolution = res});
     const SimResult r = simulate(s);
-    box[k++] = mesh::bounding_box(r.motion.X.rightCols(1));
+    ASSERT_EQ(r.motion.X.cols(), 96) << res;
+    EXPECT_LT(r.frames.back().kinetic_energy, 1e-6) << res;
     for (const auto& f : r.frames) EXPECT_GE(f.min_collider_distance, -1e-9) << res;
+    box[k] = mesh::bounding_box(r.motion.X.rightCols(1));
+    const Eigen::Map<const Points> last(r.motion.X.rightCols(1).data(), 3, s.mesh.vertex_count());
+    centroid[k] = last.rowwise().mean();
+    EXPECT_LT(box[k].second.y(), 0.12) << res;
+    ++k;
   }
-  EXPECT_LT((box[0].first - box[1].first).norm(), 0.05);
-  EXPECT_LT((box[0].second - box[1].second).norm(), 0.05);
+  const auto ground = [](const Vec3& p) { return Eigen::Vector2d(p.x(), p.z()); };
+  EXPECT_LT((ground(box[0].first) - ground(box[1].first)).norm(), 0.05);
+  EXPECT_LT((ground(box[0].second) - ground(box[1].second)).norm(), 0.05);
+  EXPECT_LT((ground(centroid[0]) - ground(centroid[1])).norm(), 0.05);
+}
+
+// The drape's bounding box is not comparable across resolutions: the symmetric drape is chaotic
+// (moving the sheet by 2 mm at one resolution changes it by 5–20 cm; measured 16 vs 32 after
+// sticking contacts: 11 cm on the upper corner), so this checks what must not depend on the folds:
+// the sheet stays centred on the sphere — before sticking contacts the strain limiter slid static
+// contacts and the centroid crept off the axis (4.7 / 4.4 cm at frame 72, 4.4 / 11 cm at frame
+// 120), now ≤ 1.2 / 0.4 cm through frame 120 — its height, and the mean radius of its hem (16 vs
+// 32: 5.6 cm apart at frame 95, 4.5 cm before; a guard against a different drape, not a test of
+// the creep).
+TEST(Scenes, DrapeStaysCentredOnTheSphereAt16And32) {
+  double hem[2], height[2];
+  int k = 0;
+  for (int res : {16, 32}) {
+    const Scene s =
+        load_scene(kScenes + "drape.toml", SceneOverrides{.frames = 96, .resolution = res});
+    const SimResult r = simulate(s);
+    ASSERT_EQ(r.motion.X.cols(), 96) << res;
+    const Index n = s.mesh.vertex_count();
+    double off_axis = 0;  // the centroid's largest distance from the sphere's axis
+    for (Index f = 24; f < 96; ++f) {
+      const Eigen::Map<const Points> x(r.motion.X.col(f).data(), 3, n);
+      const Vec3 c = x.rowwise().mean();
+      off_axis = std::max(off_axis, std::hypot(c.x(), c.z()));
+      if (f == 95) height[k] = c.y();
+    }
+    EXPECT_LT(off_axis, 0.03) << res;
+    for (const auto& f : r.frames) EXPECT_GE(f.min_collider_distance, -1e-9) << res;
+    const double u0 = s.mesh.uv.row(0).minCoeff(), u1 = s.mesh.uv.row(0).maxCoeff();
+    const double v0 = s.mesh.uv.row(1).minCoeff(), v1 = s.mesh.uv.row(1).maxCoeff();
+    const Eigen::Map<const Points> last(r.motion.X.col(95).data(), 3, n);
+    double sum = 0;
+    int count = 0;
+    for (Index i = 0; i < n; ++i) {
+      const double u = s.mesh.uv(0, i), v = s.mesh.uv(1, i);
+      if (u != u0 && u != u1 && v != v0 && v != v1) continue;
+      sum += std::hypot(last(0, i), last(2, i));
+      ++count;
+    }
+    hem[k] = sum / count;
+    ++k;
+  }
+  EXPECT_NEAR(height[0], height[1], 0.02);
+  EXPECT_NEAR(hem[0], hem[1], 0.07);
 }
 
 }  // namespace

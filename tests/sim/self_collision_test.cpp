@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "clothmix/mesh/grid.hpp"
+#include "clothmix/mesh/measures.hpp"
+#include "clothmix/mesh/topology.hpp"
 #include "clothmix/sim/simulator.hpp"
 
 namespace clothmix::sim {
@@ -138,6 +140,60 @@ TEST(SelfCollision, FoldingSheetKeepsItsLayersApart) {
   EXPECT_LT(min_self_distance_over(off, r_off, 4 * thick), 0.5 * thick);
   // Deterministic with the pass on.
   EXPECT_EQ(simulate(on).motion.X, r_on.motion.X);
+}
+
+// drape_self in small: a 1.6 m cotton sheet, n × n, held vertically and tilted 8°, dropped edge
+// first onto a 0.3 m sphere on the ground; it folds over the sphere and piles onto itself.
+Scene small_drape_self(int n, int frames) {
+  Scene s;
+  s.name = "drape_self";
+  mesh::GridOptions g;
+  g.nx = g.ny = n;
+  g.width = g.height = 1.6;
+  g.plane = mesh::GridPlane::XY;
+  g.origin = Vec3(-0.8, 2.45, 0.1);
+  s.mesh = mesh::make_grid(g);
+  const Mat3 rot = Eigen::AngleAxisd(8.0 * M_PI / 180.0, Vec3::UnitX()).toRotationMatrix();
+  const Vec3 c = s.mesh.V.rowwise().mean();
+  s.mesh.V = (rot * (s.mesh.V.colwise() - c)).colwise() + c;
+  s.material.bend_stiffness = 1e-4;
+  Collider sphere;
+  sphere.type = ColliderType::Sphere;
+  sphere.center = Vec3(0, 0.3, 0);
+  sphere.radius = 0.3;
+  sphere.friction = 0.4;
+  s.colliders.push_back(sphere);
+  Collider ground;
+  ground.friction = 0.6;
+  s.colliders.push_back(ground);
+  s.frames = frames;
+  s.solver.self_collision = true;
+  s.solver.self_friction = 0.3;
+  return s;
+}
+
+double max_edge_strain(const Scene& s, const SimResult& r) {
+  const auto topo = mesh::build_topology(s.mesh.F, s.mesh.vertex_count());
+  Eigen::VectorXd l0(topo.edges.cols());
+  for (Index e = 0; e < topo.edges.cols(); ++e)
+    l0(e) = (s.mesh.uv.col(topo.edges(0, e)) - s.mesh.uv.col(topo.edges(1, e))).norm();
+  return mesh::animation_strain(r.motion.X, topo.edges, l0).max;
+}
+
+// Issue 3's bound (max edge strain < 10 %) for a scene that folds onto itself. Disabled: the
+// current pass fails it (measured 10.1–12.3 % at 24 × 24, 48 frames: single-vertex push-outs
+// stretch the edges around them; docs/simulation.md, "Self-collision"). Run it with
+// --gtest_also_run_disabled_tests when working on the pass.
+TEST(SelfCollision, DISABLED_DrapeOntoItselfKeepsEdgeStrainBelowTenPercent) {
+  const Scene s = small_drape_self(24, 48);
+  const SimResult r = simulate(s);
+  ASSERT_EQ(r.motion.X.cols(), s.frames);
+  long pairs = 0;
+  for (const auto& f : r.frames) pairs += f.self_collision_pairs;
+  EXPECT_GT(pairs, 0);  // it did fold onto itself
+  const double thick = s.solver.self_thickness;
+  EXPECT_GE(min_self_distance_over(s, r, 4 * thick), 0.5 * thick);
+  EXPECT_LT(max_edge_strain(s, r), 0.10);
 }
 
 }  // namespace

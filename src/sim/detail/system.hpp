@@ -17,10 +17,17 @@
 
 namespace clothmix::sim::detail {
 
+/// Per-vertex contact state carried from one step to the next.
+enum ContactState : char {
+  kFree = 0,      ///< no contact last step (or a sliding contact): a new contact slides
+  kReleased = 1,  ///< the contact pulled last step: ignored this step unless penetrating
+  kSticking = 2,  ///< static friction held it last step: all three components prescribed
+};
+
 struct StepOutcome {
   Points x, v;
-  Eigen::VectorXd dv;  // the solved velocity change (3N), for warm starts
-  std::vector<char> released;
+  Eigen::VectorXd dv;       // the solved velocity change (3N), for warm starts
+  std::vector<char> state;  // ContactState per vertex for the next step
   int cg_iterations = 0;
   bool cg_converged = false;
   bool finite = true;
@@ -47,20 +54,26 @@ class ClothSystem {
                 Eigen::SparseMatrix<double>& A, Eigen::VectorXd& b,
                 Eigen::VectorXd* f = nullptr) const;
   /// Filter constraints (pins, contacts) for a step from (x, v) at time t with step h.
+  /// `state` (ContactState per vertex): a released vertex is not a contact unless it penetrates;
+  /// a sticking contact gets S = 0 with z stopping its tangential velocity and setting its normal
+  /// one (Baraff & Witkin §5.3's "all three dimensions constrained"); any other contact gets the
+  /// 1D normal filter S = I − nnᵀ.
   Filter constraints(const Points& x, const Points& v, double t, double h,
-                     const std::vector<char>& released, std::vector<int>* contact_of = nullptr,
+                     const std::vector<char>& state, std::vector<int>* contact_of = nullptr,
                      std::vector<Vec3>* contact_normal = nullptr) const;
   /// One step (no step-size control).
   /// `guess` (3N, optional) warm-starts the CG.
   StepOutcome step(const Points& x, const Points& v, double t, double h,
-                   const std::vector<char>& released, const Eigen::VectorXd* guess = nullptr) const;
+                   const std::vector<char>& state, const Eigen::VectorXd* guess = nullptr) const;
   /// Strain limiting (Provot 1995; Bridson et al. 2002): Gauss–Seidel sweeps that shorten every
   /// edge stretched beyond (1 + limit) l0, moving vertices in inverse proportion to their mass
   /// (pinned vertices do not move); edges compressed below (1 − limit) l0 are lengthened likewise
   /// (cloth buckles rather than compresses). Stops after `sweeps` sweeps or once no edge is more
-  /// than a quarter of the limit outside the band. Returns the number of edges corrected in the
+  /// than a quarter of the limit outside the band. Vertices with `held[i]` (optional, N) do not
+  /// move either (contacts in static friction). Returns the number of edges corrected in the
   /// first sweep.
-  int limit_strain(Points& x, double limit, int sweeps) const;
+  int limit_strain(Points& x, double limit, int sweeps,
+                   const std::vector<char>* held = nullptr) const;
 
   double max_strain(const Points& x) const;
   double min_collider_distance(const Points& x) const;
