@@ -163,21 +163,6 @@ Eigen::MatrixXd independent_sources(Index k, Index n, Rng& rng) {
          es.eigenvectors().transpose() * s;
 }
 
-/// How well the worst true source is recovered: min over true sources j of max over estimates i
-/// of |P_ij| / ‖P_i‖ (P = W A_true; ≈ the correlation of the estimate with the true source, as
-/// both are unit-variance). 1 = every source found; a pair left mixed at 45° gives ≈ 0.71.
-double worst_match(const Eigen::MatrixXd& p) {
-  const Eigen::VectorXd norms = p.rowwise().norm();
-  double worst = 1.0;
-  for (Index j = 0; j < p.cols(); ++j) {
-    double best = 0;
-    for (Index i = 0; i < p.rows(); ++i)
-      if (norms(i) > 0) best = std::max(best, std::abs(p(i, j)) / norms(i));
-    worst = std::min(worst, best);
-  }
-  return worst;
-}
-
 /// Reads a float32 C-order (N, m) .npy written by write_npy_matrix(xᵀ, float32) straight into an
 /// m × N column-major float matrix (no double copy, so the peak memory is the float32 one).
 Eigen::MatrixXf read_float32_transposed(const std::string& path, Index m, Index n) {
@@ -280,8 +265,8 @@ void oracle(const Eigen::MatrixXd& x, const Eigen::MatrixXd& a_true, int k, int 
       "ORACLE truth_amari=%.5f truth_match=%.3f from_truth_amari=%.5f from_truth_match=%.3f "
       "from_truth_negentropy=%.6f best_of=%d best_amari=%.5f best_match=%.3f "
       "best_negentropy=%.6f\n",
-      ica::amari_index(pt), worst_match(pt), ica::amari_index(pf), worst_match(pf),
-      rep.runs[0].total_negentropy, starts, ica::amari_index(pb), worst_match(pb), best_neg);
+      ica::amari_index(pt), ica::worst_match(pt), ica::amari_index(pf), ica::worst_match(pf),
+      rep.runs[0].total_negentropy, starts, ica::amari_index(pb), ica::worst_match(pb), best_neg);
 }
 
 /// Child: decompose DATA for seeds 1..S, print one SEED line per seed and one RESULT line.
@@ -307,6 +292,9 @@ int child(const std::map<std::string, std::string>& a) {
     o.components = k;
     o.seed = std::uint64_t(seed);
     if (a.count("--restarts")) o.restarts = std::stoi(get(a, "--restarts", "1"));
+    if (a.count("--screen-starts")) o.screen_starts = std::stoi(get(a, "--screen-starts", "0"));
+    if (a.count("--screen-iterations"))
+      o.screen_iterations = std::stoi(get(a, "--screen-iterations", "0"));
     if (a.count("--refine")) o.refine = get(a, "--refine", "1") == "1";
     if (a.count("--refine-tol")) o.refine_tolerance = std::stod(get(a, "--refine-tol", "0"));
     if (a.count("--refine-angles")) o.refine_angles = std::stoi(get(a, "--refine-angles", "16"));
@@ -324,13 +312,37 @@ int child(const std::map<std::string, std::string>& a) {
     std::printf(
         "SEED seed=%d amari=%.5f match=%.3f converged=%d iterations=%d change=%.2e runs=%zu "
         "disagree=%d unstable=%zu rotated=%d gain=%.2e seconds=%.4f cpu=%.4f\n",
-        seed, amaris.back(), worst_match(p), int(r.converged), r.iterations, r.final_change,
+        seed, amaris.back(), ica::worst_match(p), int(r.converged), r.iterations, r.final_change,
         r.runs.size(), int(r.restarts_disagree), r.unstable_components.size(),
         r.refine.pairs_rotated, r.refine.gain, times.back(), cpus.back());
     if (seed == 1) {
       whiten_s = r.seconds_whiten;
       ica_s = r.seconds_fastica;
       route = r.whitening_route;
+    }
+  }
+  if (a.count("--stages")) {
+    // CPU time per stage, the library defaults (except the bench's options above): whitening
+    // alone, then FastICA (runs, screening, refinement) on its output, repeated `--stages` times.
+    const int reps = std::stoi(get(a, "--stages", "1"));
+    for (int rep = 0; rep < reps; ++rep) {
+      ica::IcaOptions o;
+      o.components = k;
+      if (a.count("--restarts")) o.restarts = std::stoi(get(a, "--restarts", "1"));
+      if (a.count("--screen-starts")) o.screen_starts = std::stoi(get(a, "--screen-starts", "0"));
+      if (a.count("--screen-iterations"))
+        o.screen_iterations = std::stoi(get(a, "--screen-iterations", "0"));
+      if (a.count("--refine")) o.refine = get(a, "--refine", "1") == "1";
+      ica::WhitenOptions wo;
+      wo.components = k;
+      const double c0 = cpu_seconds();
+      const ica::Whitening wh = f32 ? ica::whiten(xf, wo) : ica::whiten(x, wo);
+      const double c1 = cpu_seconds();
+      ica::IcaReport rep_out;
+      const Eigen::MatrixXd w = ica::fastica_rotation(wh.z, o, rep_out);
+      const double c2 = cpu_seconds();
+      std::printf("STAGES whiten_cpu=%.4f fastica_cpu=%.4f route=%s runs=%zu iterations=%d\n",
+                  c1 - c0, c2 - c1, wh.route.c_str(), rep_out.runs.size(), rep_out.iterations);
     }
   }
   if (a.count("--oracle") && !f32) oracle(x, a_true, k, std::stoi(get(a, "--oracle", "20")));
@@ -434,7 +446,8 @@ int main(int argc, char** argv) {
   // each refined (unless --restarts was given).
   ChildOutput ours1, ours3;
   if (!a.count("--restarts")) {
-    ours1 = run_and_parse(self + " --child " + xpath + common + " --restarts 1 --refine 0");
+    ours1 = run_and_parse(self + " --child " + xpath + common +
+                          " --restarts 1 --refine 0 --screen-starts 0");
     ours3 = run_and_parse(self + " --child " + xpath + common + " --restarts 3");
   }
   ChildOutput ours32;

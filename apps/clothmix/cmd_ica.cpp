@@ -34,6 +34,8 @@ struct IcaArgs {
   std::uint64_t seed = 1;
   int restarts = ica::IcaOptions{}.restarts;
   int max_restarts = ica::IcaOptions{}.max_restarts;
+  int screen_starts = ica::IcaOptions{}.screen_starts;
+  int screen_iterations = ica::IcaOptions{}.screen_iterations;
   int max_iter = 200;
   double tol = 1e-4;
   ica::WhitenRoute route = ica::WhitenRoute::Auto;
@@ -58,7 +60,8 @@ nlohmann::json report_json(const IcaArgs& args, const ica::IcaModel& model, Inde
   const ica::IcaReport& r = model.report;
   nlohmann::json runs = nlohmann::json::array();
   for (const ica::IcaRun& run : r.runs)
-    runs.push_back({{"iterations", run.iterations},
+    runs.push_back({{"start", run.start},
+                    {"iterations", run.iterations},
                     {"final_change", run.final_change},
                     {"converged", run.converged},
                     {"total_negentropy", run.total_negentropy},
@@ -81,6 +84,10 @@ nlohmann::json report_json(const IcaArgs& args, const ica::IcaModel& model, Inde
       {"component_iterations", r.component_iterations},
       {"unconverged_components", r.unconverged_components},
       {"restarts", r.restarts},
+      {"screen",
+       {{"iterations", r.screen_iterations},
+        {"negentropy", r.screen_negentropy},
+        {"kept_starts", r.screen_kept}}},
       {"kept_restart", r.kept_restart},
       {"component_agreement", r.component_agreement},
       {"unstable_components", r.unstable_components},
@@ -127,6 +134,8 @@ void run_ica(const IcaArgs& args, const GlobalOptions& global) {
   o.seed = args.seed;
   o.restarts = args.restarts;
   o.max_restarts = args.max_restarts;
+  o.screen_starts = args.screen_starts;
+  o.screen_iterations = args.screen_iterations;
   o.max_iter = args.max_iter;
   o.tol = args.tol;
   o.route = args.route;
@@ -198,6 +207,13 @@ void register_ica(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--max-restarts", args->max_restarts,
                   "Add runs (up to this many in all) while some component is reproduced by no "
                   "other run (default 0: none)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--screen-starts", args->screen_starts,
+                  "Screened restarts: iterate this many starts briefly, continue the best "
+                  "--restarts of them (default 8; ≤ restarts: off)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--screen-iterations", args->screen_iterations,
+                  "Iterations per screened start (default 20)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-iter", args->max_iter, "Iteration limit per run (default 200)")
       ->check(CLI::PositiveNumber);

@@ -76,23 +76,30 @@ struct Contrast {
   }
 
   /// g(U) into gu and the row means of g'(U) into dg (U: k × N).
-  void apply(const Eigen::MatrixXd& u, Eigen::MatrixXd& gu, Eigen::VectorXd& dg) const {
+  /// (M: MatrixXd, or MatrixXf for the screening of screened restarts.)
+  template <typename M>
+  void apply(const M& u, M& gu, Eigen::VectorXd& dg) const {
+    using S = typename M::Scalar;
+    using A = Eigen::Array<S, Eigen::Dynamic, Eigen::Dynamic>;
     const double inv_n = 1.0 / double(u.cols());
+    const S one(1), two(2), al(alpha);
     switch (fun) {
       case Nonlinearity::LogCosh:
         // tanh(αu) = 1 − 2 / (e^{2αu} + 1): Eigen vectorises exp for double, not tanh.
-        gu = (1.0 - 2.0 / ((2.0 * alpha * u.array()).exp() + 1.0)).matrix();
-        dg = (alpha * (1.0 - gu.array().square())).matrix().rowwise().sum() * inv_n;
+        gu = (one - two / ((two * al * u.array()).exp() + one)).matrix();
+        dg = (al * (one - gu.array().square())).matrix().rowwise().sum().template cast<double>() *
+             inv_n;
         break;
       case Nonlinearity::Exp: {
-        const Eigen::ArrayXXd e = (-0.5 * u.array().square()).exp();
+        const A e = (S(-0.5) * u.array().square()).exp();
         gu = (u.array() * e).matrix();
-        dg = ((1.0 - u.array().square()) * e).matrix().rowwise().sum() * inv_n;
+        dg = ((one - u.array().square()) * e).matrix().rowwise().sum().template cast<double>() *
+             inv_n;
         break;
       }
       case Nonlinearity::Cube:
         gu = u.array().cube().matrix();
-        dg = (3.0 * u.array().square()).matrix().rowwise().sum() * inv_n;
+        dg = (S(3) * u.array().square()).matrix().rowwise().sum().template cast<double>() * inv_n;
         break;
     }
   }
@@ -114,6 +121,20 @@ struct Contrast {
     return sum * h / 3.0;
   }
 };
+
+/// g zᵀ (k × a) for g (k × N) and zt = zᵀ (N × a), accumulated over column chunks of 256
+/// samples in a fixed order: Eigen's GEMM blocking is ~4× slower on this shape (a small result,
+/// a long inner dimension) than on chunks of it.
+template <typename M>
+M times_transposed(const M& g, const M& zt) {
+  constexpr Index kChunk = 256;
+  M out = M::Zero(g.rows(), zt.cols());
+  for (Index c = 0; c < g.cols(); c += kChunk) {
+    const Index nc = std::min(kChunk, g.cols() - c);
+    out.noalias() += g.middleCols(c, nc) * zt.middleRows(c, nc);
+  }
+  return out;
+}
 
 /// (W Wᵀ)^{-1/2} W, the symmetric decorrelation.
 Eigen::MatrixXd sym_decorrelation(const Eigen::MatrixXd& w) {
@@ -139,17 +160,22 @@ void cancel_check(const ProgressCallback& cb, int restart, int restarts, int it,
                                    it, change)});
 }
 
-RunResult run_parallel(const Eigen::MatrixXd& z, Eigen::MatrixXd w, const Contrast& c,
-                       const IcaOptions& o, int restart) {
+/// Parallel FastICA iterations on r.w (already decorrelated), continuing from r.run.iterations
+/// up to `until` iterations in all or convergence. run_parallel is decorrelation plus this up to
+/// max_iter, so a screened start continued later gives the same bits as a run made in one go.
+/// M = MatrixXf (z and zt in float, w and the decorrelation in double) for the screening.
+template <typename M>
+void iterate_parallel(const M& z, const M& zt, RunResult& r, const Contrast& c, const IcaOptions& o,
+                      int restart, int until) {
   const double inv_n = 1.0 / double(z.cols());
-  w = sym_decorrelation(w);
-  RunResult r;
-  Eigen::MatrixXd u, gu;
+  Eigen::MatrixXd w = std::move(r.w);
+  M u, gu;
   Eigen::VectorXd dg;
-  for (int it = 1; it <= o.max_iter; ++it) {
-    u.noalias() = w * z;
+  for (int it = r.run.iterations + 1; it <= until && !r.run.converged; ++it) {
+    u.noalias() = w.cast<typename M::Scalar>() * z;
     c.apply(u, gu, dg);
-    Eigen::MatrixXd w1 = gu * z.transpose() * inv_n - dg.asDiagonal() * w;
+    Eigen::MatrixXd w1 =
+        times_transposed(gu, zt).template cast<double>() * inv_n - dg.asDiagonal() * w;
     w1 = sym_decorrelation(w1);
     // As scikit-learn: max_i |1 − |⟨w1_i, w_i⟩||, kept per row to name rotating components.
     r.change = ((w1.cwiseProduct(w)).rowwise().sum().cwiseAbs().array() - 1.0).abs().matrix();
@@ -158,14 +184,19 @@ RunResult run_parallel(const Eigen::MatrixXd& z, Eigen::MatrixXd w, const Contra
     r.run.iterations = it;
     r.run.final_change = change;
     if (it % 10 == 0) cancel_check(o.progress, restart, o.restarts, it, o.max_iter, change);
-    if (change < o.tol) {
-      r.run.converged = true;
-      break;
-    }
+    if (change < o.tol) r.run.converged = true;
   }
   r.w = std::move(w);
   r.iters.assign(static_cast<std::size_t>(r.w.rows()), r.run.iterations);
   if (r.change.size() != r.w.rows()) r.change = Eigen::VectorXd::Zero(r.w.rows());
+}
+
+RunResult run_parallel(const Eigen::MatrixXd& z, const Eigen::MatrixXd& w0, const Contrast& c,
+                       const IcaOptions& o, int restart) {
+  RunResult r;
+  r.w = sym_decorrelation(w0);
+  const Eigen::MatrixXd zt = z.transpose();
+  iterate_parallel(z, zt, r, c, o, restart, o.max_iter);
   return r;
 }
 
@@ -358,6 +389,13 @@ std::size_t best_run(const std::vector<RunResult>& results) {
   return best;
 }
 
+/// Screened restarts run when more starts are screened than runs continued (parallel only; the
+/// screen must stop before max_iter).
+bool screening_active(const IcaOptions& o) {
+  return o.algorithm == Algorithm::Parallel && o.screen_starts > o.restarts &&
+         o.screen_iterations > 0 && o.screen_iterations < o.max_iter;
+}
+
 /// Per row i of the kept rotation, max over the other runs r and their rows j of
 /// |⟨w_kept,i, w_r,j⟩| (rows are unit vectors, so this is the |cosine| of the best match).
 Eigen::VectorXd component_agreement(const std::vector<RunResult>& results, std::size_t best) {
@@ -401,6 +439,11 @@ void validate_options(const IcaOptions& o) {
   if (!(o.restart_tolerance > 0 && o.restart_tolerance < 1))
     throw UsageError(
         fmt::format("ica: restart_tolerance = {} (expected in (0, 1))", o.restart_tolerance));
+  if (o.screen_starts < 0)
+    throw UsageError(fmt::format("ica: screen_starts = {} (expected ≥ 0)", o.screen_starts));
+  if (o.screen_iterations < 0)
+    throw UsageError(
+        fmt::format("ica: screen_iterations = {} (expected ≥ 0)", o.screen_iterations));
   if (o.refine_angles < 2)
     throw UsageError(fmt::format("ica: refine_angles = {} (expected ≥ 2)", o.refine_angles));
   if (o.refine_sweeps < 0)
@@ -517,28 +560,75 @@ Eigen::MatrixXd fastica_rotation(const Eigen::Ref<const Eigen::MatrixXd>& z_in, 
                                  o.w_init.rows(), o.w_init.cols(), a, a));
   const Contrast c{o.fun, o.logcosh_alpha};
   const double gauss_mean = c.gaussian_moment(1);
+  auto start_matrix = [&](int k) -> Eigen::MatrixXd {
+    if (k == 0 && o.init == InitMode::Identity) return Eigen::MatrixXd::Identity(a, a);
+    if (k == 0 && o.init == InitMode::Given) return o.w_init;
+    return random_start(a, Rng(o.seed).split(std::uint64_t(k) + 1));
+  };
+  auto finish = [&](RunResult& res, int k) {
+    res.run.start = k;
+    res.run.total_negentropy = negentropies(res.w * z, c, gauss_mean).sum();
+  };
   std::vector<RunResult> results;
+  report.screen_negentropy.clear();
+  report.screen_kept.clear();
+  report.screen_iterations = 0;
+  int next_start = 0;
+  if (screening_active(o)) {
+    // Screened restarts: screen_starts starts, screen_iterations iterations each (or fewer when
+    // one converges), ranked by total negentropy; the best `restarts` continue to max_iter.
+    // The screening iterates in float (z and the products; w and its decorrelation in double):
+    // twice as fast, and only the ranking depends on it. The continuation is in double.
+    const Eigen::MatrixXf zf = z.cast<float>(), ztf = zf.transpose();
+    const Eigen::MatrixXd zt = z.transpose();
+    std::vector<RunResult> cand;
+    for (int k = 0; k < o.screen_starts; ++k) {
+      RunResult res;
+      res.w = sym_decorrelation(start_matrix(k));
+      iterate_parallel(zf, ztf, res, c, o, 0, o.screen_iterations);
+      finish(res, k);
+      report.screen_negentropy.push_back(res.run.total_negentropy);
+      cand.push_back(std::move(res));
+    }
+    std::vector<std::size_t> rank(cand.size());
+    std::iota(rank.begin(), rank.end(), std::size_t{0});
+    std::stable_sort(rank.begin(), rank.end(), [&](std::size_t i, std::size_t j) {
+      return cand[i].run.total_negentropy > cand[j].run.total_negentropy;
+    });
+    for (int r = 0; r < o.restarts; ++r) {
+      RunResult res = std::move(cand[rank[std::size_t(r)]]);
+      res.run.converged = false;  // a start converged in float is checked again in double
+      iterate_parallel(z, zt, res, c, o, r, o.max_iter);
+      finish(res, res.run.start);
+      report.screen_kept.push_back(res.run.start);
+      results.push_back(std::move(res));
+    }
+    report.screen_iterations = o.screen_iterations;
+    next_start = o.screen_starts;
+  } else {
+    for (int k = 0; k < o.restarts; ++k) {
+      RunResult res = o.algorithm == Algorithm::Parallel
+                          ? run_parallel(z, start_matrix(k), c, o, k)
+                          : run_deflation(z, start_matrix(k), c, o, k);
+      finish(res, k);
+      results.push_back(std::move(res));
+    }
+    next_start = o.restarts;
+  }
   const int cap = o.restarts > 1 ? std::max(o.restarts, o.max_restarts) : 1;
-  std::size_t best = 0;
-  Eigen::VectorXd agreement;  // per row of the kept run, best |cos| with another run
-  for (int r = 0; r < cap; ++r) {
-    Eigen::MatrixXd w0;
-    if (r == 0 && o.init == InitMode::Identity)
-      w0 = Eigen::MatrixXd::Identity(a, a);
-    else if (r == 0 && o.init == InitMode::Given)
-      w0 = o.w_init;
-    else
-      w0 = random_start(a, Rng(o.seed).split(std::uint64_t(r) + 1));
-    RunResult res = o.algorithm == Algorithm::Parallel ? run_parallel(z, w0, c, o, r)
-                                                       : run_deflation(z, w0, c, o, r);
-    const Eigen::MatrixXd s = res.w * z;
-    res.run.total_negentropy = negentropies(s, c, gauss_mean).sum();
+  std::size_t best = best_run(results);
+  Eigen::VectorXd agreement =  // per row of the kept run, best |cos| with another run
+      results.size() > 1 ? component_agreement(results, best) : Eigen::VectorXd();
+  // Extra runs (max_restarts) while some kept component is reproduced by no other run.
+  while (int(results.size()) < cap && agreement.size() > 0 &&
+         agreement.minCoeff() < 1.0 - o.restart_tolerance) {
+    const int k = next_start++;
+    RunResult res = o.algorithm == Algorithm::Parallel ? run_parallel(z, start_matrix(k), c, o, k)
+                                                       : run_deflation(z, start_matrix(k), c, o, k);
+    finish(res, k);
     results.push_back(std::move(res));
-    if (int(results.size()) < o.restarts) continue;
     best = best_run(results);
-    agreement = results.size() > 1 ? component_agreement(results, best) : Eigen::VectorXd();
-    // Every kept component reproduced by some other run: no need for extra runs.
-    if (agreement.size() == 0 || agreement.minCoeff() >= 1.0 - o.restart_tolerance) break;
+    agreement = component_agreement(results, best);
   }
   // The pairwise refinement of the kept run only (the others serve as the agreement check).
   if (o.refine && o.algorithm == Algorithm::Parallel && results[best].run.converged) {

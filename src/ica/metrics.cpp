@@ -1,6 +1,8 @@
 #include "clothmix/ica/metrics.hpp"
 
 #include <fmt/format.h>
+#include <algorithm>
+#include <cmath>
 
 #include "clothmix/core/error.hpp"
 
@@ -31,6 +33,18 @@ double amari_index(const Eigen::Ref<const Eigen::MatrixXd>& w,
     throw UsageError(fmt::format("amari_index: W is {} × {} but A is {} × {}", w.rows(), w.cols(),
                                  a.rows(), a.cols()));
   return amari_index(Eigen::MatrixXd(w * a));
+}
+
+double worst_match(const Eigen::Ref<const Eigen::MatrixXd>& p) {
+  const Eigen::VectorXd norms = p.rowwise().norm();
+  double worst = 1.0;
+  for (Index j = 0; j < p.cols(); ++j) {
+    double best = 0;
+    for (Index i = 0; i < p.rows(); ++i)
+      if (norms(i) > 0) best = std::max(best, std::abs(p(i, j)) / norms(i));
+    worst = std::min(worst, best);
+  }
+  return worst;
 }
 
 }  // namespace clothmix::ica

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
+#include <vector>
 
 #include "clothmix/core/error.hpp"
 #include "clothmix/core/rng.hpp"
@@ -20,13 +21,60 @@ namespace {
 
 constexpr Index kBlockRows = 256;
 
+/// out += X Ω for a column-major nr × n matrix X (column j at x + j ld) and the sparse sign Ω of
+/// sketch_first, row strip by row strip (kStrip rows: the strip of out, kStrip × l, stays in L1
+/// and each column of X is read once). With `mean` set, also the row means of X into it and
+/// returns ‖X − mean 1ᵀ‖_F² (a second sweep over the strip, still in cache); otherwise returns 0.
+/// Per-row accumulators only, so the sums are the same whatever the vector width.
+double sparse_sketch(const double* x, Index ld, Index nr, Index n, const Eigen::ArrayXXi& col,
+                     const Eigen::ArrayXXd& sgn, Eigen::MatrixXd& out, Eigen::VectorXd* mean) {
+  constexpr Index kStrip = 32;
+  const Index zeta = col.rows();
+  double ss = 0;
+  double sum[kStrip], sq[kStrip];
+  for (Index i0 = 0; i0 < nr; i0 += kStrip) {
+    const Index ni = std::min(kStrip, nr - i0);
+    for (Index i = 0; i < ni; ++i) sum[i] = 0;
+    for (Index j = 0; j < n; ++j) {
+      const double* xp = x + i0 + j * ld;
+      if (mean)
+        for (Index i = 0; i < ni; ++i) sum[i] += xp[i];
+      for (Index k = 0; k < zeta; ++k) {
+        double* op = out.data() + i0 + Index(col(k, j)) * out.outerStride();
+        if (sgn(k, j) > 0)
+          for (Index i = 0; i < ni; ++i) op[i] += xp[i];
+        else
+          for (Index i = 0; i < ni; ++i) op[i] -= xp[i];
+      }
+    }
+    if (!mean) continue;
+    for (Index i = 0; i < ni; ++i) {
+      sum[i] /= double(n);
+      sq[i] = 0;
+    }
+    for (Index j = 0; j < n; ++j) {
+      const double* xp = x + i0 + j * ld;
+      for (Index i = 0; i < ni; ++i) {
+        const double d = xp[i] - sum[i];
+        sq[i] += d * d;
+      }
+    }
+    for (Index i = 0; i < ni; ++i) {
+      (*mean)(i0 + i) = sum[i];
+      ss += sq[i];
+    }
+  }
+  return ss;
+}
+
 /// Reads x in row blocks, cast to double and centred by `mean`.
 template <typename Scalar>
 class CentredBlocks {
  public:
   using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-  CentredBlocks(const Eigen::Ref<const Mat>& x, const Eigen::VectorXd& mean) : x_(x), mean_(mean) {}
+  CentredBlocks(const Eigen::Ref<const Mat>& x, Eigen::VectorXd& mean) : x_(x), mean_(mean) {}
   Index rows() const { return x_.rows(); }
+  bool all_finite() const { return x_.allFinite(); }
   Index cols() const { return x_.cols(); }
   Index blocks() const { return (x_.rows() + kBlockRows - 1) / kBlockRows; }
   Index block_start(Index b) const { return b * kBlockRows; }
@@ -36,6 +84,36 @@ class CentredBlocks {
     const Index r0 = block_start(b), nr = block_rows(b);
     buf = x_.middleRows(r0, nr).template cast<double>();
     buf.colwise() -= mean_.segment(r0, nr);
+  }
+  /// First pass: computes block b's row means (into the mean) and adds ‖Xc_b‖_F² to `ss`, then
+  /// fills `buf` as fill() does. Every row's mean depends on its own block only, so the first
+  /// pass of every route computes the means and no separate pass over x is needed.
+  void fill_first(Index b, Eigen::MatrixXd& buf, double& ss) const {
+    const Index r0 = block_start(b), nr = block_rows(b);
+    buf = x_.middleRows(r0, nr).template cast<double>();
+    mean_.segment(r0, nr) = buf.rowwise().sum() / double(x_.cols());
+    buf.colwise() -= mean_.segment(r0, nr);
+    ss += buf.squaredNorm();
+  }
+  /// First pass of the randomized route: the block's means and ‖Xc_b‖_F² (as fill_first), then
+  /// out = Xc_b Ω for the sparse sign test matrix Ω (N × l; row j, frame j, has ζ entries ±1 at
+  /// columns col(k, j) with signs sgn(k, j), k < ζ). Double storage reads x directly (the
+  /// centring is the rank-1 term μ_b (1ᵀΩ), `omega_sum`); float storage fills `buf` first.
+  void sketch_first(Index b, const Eigen::ArrayXXi& col, const Eigen::ArrayXXd& sgn,
+                    const Eigen::RowVectorXd& omega_sum, Eigen::MatrixXd& out, Eigen::MatrixXd& buf,
+                    double& ss) const {
+    const Index r0 = block_start(b), nr = block_rows(b);
+    out.setZero(nr, omega_sum.size());
+    if constexpr (std::is_same_v<Scalar, double>) {
+      Eigen::VectorXd mu(nr);
+      ss += sparse_sketch(x_.data() + r0, x_.outerStride(), nr, x_.cols(), col, sgn, out, &mu);
+      mean_.segment(r0, nr) = mu;
+      out.noalias() -= mu * omega_sum;
+    } else {
+      (void)omega_sum;
+      fill_first(b, buf, ss);
+      sparse_sketch(buf.data(), buf.outerStride(), nr, buf.cols(), col, sgn, out, nullptr);
+    }
   }
   /// out = Xc_b q (block b's rows × l). Double storage multiplies x directly and centres by a
   /// rank-1 correction (no copy of the block); float storage fills `buf` (kept for
@@ -65,7 +143,7 @@ class CentredBlocks {
 
  private:
   const Eigen::Ref<const Mat>& x_;
-  const Eigen::VectorXd& mean_;
+  Eigen::VectorXd& mean_;
 };
 
 class Progress {
@@ -84,19 +162,17 @@ class Progress {
   Index done_ = 0;
 };
 
-/// Row means of x, and ‖x − mean 1ᵀ‖_F² into `ss` (from the block while it is in cache).
+/// After the first pass (which computed the means and ‖Xc‖_F²): NaN or Inf anywhere in x makes
+/// a row sum non-finite, so the full check of x only runs when a sum is not finite (it then tells
+/// bad input from values too large to square in double).
 template <typename Scalar>
-Eigen::VectorXd row_means(const Eigen::Ref<const Eigen::Matrix<Scalar, -1, -1>>& x, double& ss) {
-  Eigen::VectorXd mean(x.rows());
-  Eigen::MatrixXd buf;
-  ss = 0;
-  for (Index r0 = 0; r0 < x.rows(); r0 += kBlockRows) {
-    const Index nr = std::min(kBlockRows, x.rows() - r0);
-    buf = x.middleRows(r0, nr).template cast<double>();
-    mean.segment(r0, nr) = buf.rowwise().sum() / double(x.cols());
-    ss += (buf.colwise() - mean.segment(r0, nr)).squaredNorm();
-  }
-  return mean;
+void check_finite(const CentredBlocks<Scalar>& xc, const Eigen::VectorXd& mean, double ss) {
+  if (mean.allFinite() && std::isfinite(ss)) return;
+  if (!xc.all_finite())
+    throw UsageError("ica: the input contains NaN or Inf (expected finite values)");
+  throw UsageError(
+      "ica: the input's sum of squares overflows double (expected values well below 1e150; "
+      "rescale the data)");
 }
 
 int count_rank(const Eigen::VectorXd& sigma, double tol) {
@@ -139,14 +215,13 @@ int count_components(const Eigen::VectorXd& sigma, int rank, double total_ss,
   return rank;
 }
 
-void validate(Index m, Index n, bool finite, const WhitenOptions& o) {
+void validate(Index m, Index n, const WhitenOptions& o) {
   if (m < 2)
     throw UsageError(fmt::format(
         "ica: the input has {} row(s) (expected at least 2 rows = observed signals)", m));
   if (n < 2)
     throw UsageError(fmt::format(
         "ica: the input has {} column(s) (expected at least 2 columns = samples/frames)", n));
-  if (!finite) throw UsageError("ica: the input contains NaN or Inf (expected finite values)");
   if (o.max_components < 0)
     throw UsageError(
         fmt::format("ica: max_components = {} (expected ≥ 0; 0 = no cap)", o.max_components));
@@ -173,11 +248,13 @@ void whiten_gram(const CentredBlocks<Scalar>& xc, const WhitenOptions& o, Whiten
   Progress progress(o.progress, 2 * xc.blocks());
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(n, n);
   Eigen::MatrixXd buf;
+  double ss = 0;
   for (Index b = 0; b < xc.blocks(); ++b) {
-    xc.fill(b, buf);
+    xc.fill_first(b, buf, ss);  // the row means come from this pass
     g.selfadjointView<Eigen::Lower>().rankUpdate(buf.transpose());
     progress.step("Gram matrix");
   }
+  check_finite(xc, w.mean, ss);
   w.total_ss = g.diagonal().sum();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(g);
   if (es.info() != Eigen::Success) throw InternalError("ica: Gram eigen-decomposition failed");
@@ -211,21 +288,46 @@ void whiten_randomized(const CentredBlocks<Scalar>& xc, const WhitenOptions& o, 
   Rng rng = Rng(o.seed).split(0x5EED);
   Eigen::MatrixXd buf, y(m, 0);
   for (;;) {
-    Eigen::MatrixXd omega(n, l);
-    for (Index j = 0; j < l; ++j)
-      for (Index i = 0; i < n; ++i) omega(i, j) = rng.normal();
-    Eigen::MatrixXd q = orthonormalize(omega);
+    // Sparse sign test matrix Ω (N × l): each frame (row) has ζ = min(8, l) entries ±1 in
+    // distinct columns (Martinsson & Tropp 2020, §9.2; Tropp et al. 2019). Xc Ω then costs ζ, not
+    // l, multiply-adds per entry of x and is done in the pass that computes the means; the power
+    // iteration that follows makes the basis as good as a Gaussian one's.
+    const Index zeta = std::min<Index>(8, l);
+    Eigen::ArrayXXi col(zeta, n);
+    Eigen::ArrayXXd sgn(zeta, n);
+    Eigen::RowVectorXd omega_sum = Eigen::RowVectorXd::Zero(l);
+    std::vector<int> perm(static_cast<std::size_t>(l));
+    for (Index j = 0; j < n; ++j) {
+      for (Index c = 0; c < l; ++c) perm[std::size_t(c)] = int(c);
+      for (Index k = 0; k < zeta; ++k) {  // partial Fisher–Yates: ζ distinct columns
+        const Index pick = k + Index(rng.below(std::uint64_t(l - k)));
+        std::swap(perm[std::size_t(k)], perm[std::size_t(pick)]);
+        col(k, j) = perm[std::size_t(k)];
+        sgn(k, j) = (rng.next_u64() >> 63) ? 1.0 : -1.0;
+        omega_sum(col(k, j)) += sgn(k, j);
+      }
+    }
+    Eigen::MatrixXd q;
     Progress progress(o.progress, (o.power_iterations + 1) * xc.blocks());
-    // q fused passes of Z = Xcᵀ (Xc Q), each orthonormalised (subspace iteration on Xcᵀ Xc).
+    // q fused passes of Z = Xcᵀ (Xc Q), each orthonormalised (subspace iteration on Xcᵀ Xc); the
+    // first with Q = Ω, sparse, in the pass that also computes the row means and ‖Xc‖_F².
     for (int it = 0; it < o.power_iterations; ++it) {
       Eigen::MatrixXd zacc = Eigen::MatrixXd::Zero(n, l);
       Eigen::RowVectorXd corr = Eigen::RowVectorXd::Zero(l);
       Eigen::MatrixXd yb;
+      double ss = 0;
       for (Index b = 0; b < xc.blocks(); ++b) {
-        xc.times(b, q, yb, buf);
+        if (it == 0)
+          xc.sketch_first(b, col, sgn, omega_sum, yb, buf, ss);
+        else
+          xc.times(b, q, yb, buf);
         xc.add_transposed_times(b, yb, buf, zacc, corr);
         progress.step(
             fmt::format("randomized SVD, power iteration {}/{}", it + 1, o.power_iterations));
+      }
+      if (it == 0) {
+        check_finite(xc, w.mean, ss);
+        w.total_ss = ss;
       }
       zacc.rowwise() -= corr;
       q = orthonormalize(zacc);
@@ -267,10 +369,12 @@ template <typename Scalar>
 void whiten_dense(const CentredBlocks<Scalar>& xc, const WhitenOptions& o, Whitening& w) {
   const Index m = xc.rows(), n = xc.cols();
   Eigen::MatrixXd c(m, n), buf;
+  double ss = 0;
   for (Index b = 0; b < xc.blocks(); ++b) {
-    xc.fill(b, buf);
+    xc.fill_first(b, buf, ss);
     c.middleRows(xc.block_start(b), xc.block_rows(b)) = buf;
   }
+  check_finite(xc, w.mean, ss);
   w.total_ss = c.squaredNorm();
   Eigen::BDCSVD<Eigen::MatrixXd> svd(c, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd sigma = svd.singularValues();
@@ -286,11 +390,9 @@ void whiten_dense(const CentredBlocks<Scalar>& xc, const WhitenOptions& o, White
 template <typename Scalar>
 Whitening whiten_impl(const Eigen::Ref<const Eigen::Matrix<Scalar, -1, -1>>& x,
                       const WhitenOptions& o) {
-  validate(x.rows(), x.cols(), x.allFinite(), o);
+  validate(x.rows(), x.cols(), o);
   Whitening w;
-  double centred_ss = 0;
-  w.mean = row_means<Scalar>(x, centred_ss);
-  w.total_ss = centred_ss;  // the Gram and dense routes recompute it from their own sums
+  w.mean = Eigen::VectorXd::Zero(x.rows());  // filled by the first pass of the route
   CentredBlocks<Scalar> xc(x, w.mean);
   WhitenRoute route = o.route;
   if (route == WhitenRoute::Auto)

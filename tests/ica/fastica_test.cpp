@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numeric>
 #include <string>
 #include <thread>
 #include <tuple>
+#include <vector>
 
 #include "clothmix/core/error.hpp"
 #include "clothmix/core/rng.hpp"
@@ -473,6 +475,7 @@ IcaOptions saddle_options(const Saddle& sd, bool refine) {
   o.restarts = 1;
   o.init = InitMode::Given;
   o.w_init = sd.w_init;
+  o.screen_starts = 0;  // one run from the saddle (screened random starts would avoid it)
   o.refine = refine;
   return o;
 }
@@ -517,6 +520,80 @@ TEST(Refine, IsDeterministicAndOffByOption) {
   IcaOptions bad = none;
   bad.refine_angles = 1;
   EXPECT_THROW(fastica_rotation(sd.z, bad, r0), UsageError);
+}
+
+}  // namespace
+}  // namespace clothmix::ica
+
+namespace clothmix::ica {
+namespace {
+
+// Screened restarts (docs/ica.md): the starts are ranked by their total negentropy after the
+// screening iterations and the best `restarts` continue; the kept run is the best of those.
+TEST(Screen, ContinuesTheStartsWithTheHighestNegentropy) {
+  const Eigen::MatrixXd z = testing::hard_sources(12, 800, 5);
+  IcaOptions o;
+  o.screen_starts = 6;
+  o.screen_iterations = 5;  // short, so the starts still differ
+  o.restarts = 2;
+  o.refine = false;
+  IcaReport r;
+  const Eigen::MatrixXd w = fastica_rotation(z, o, r);
+  ASSERT_EQ(r.screen_negentropy.size(), 6u);
+  ASSERT_EQ(r.screen_kept.size(), 2u);
+  EXPECT_EQ(r.screen_iterations, 5);
+  std::vector<int> order(6);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int i, int j) {
+    return r.screen_negentropy[std::size_t(i)] > r.screen_negentropy[std::size_t(j)];
+  });
+  EXPECT_EQ(r.screen_kept[0], order[0]);
+  EXPECT_EQ(r.screen_kept[1], order[1]);
+  EXPECT_GT(r.screen_negentropy[std::size_t(order[1])],
+            r.screen_negentropy[std::size_t(order[2])]);  // a real ranking, not a tie
+  ASSERT_EQ(r.runs.size(), 2u);
+  EXPECT_EQ(r.runs[0].start, order[0]);
+  EXPECT_EQ(r.runs[1].start, order[1]);
+  const IcaRun& kept = r.runs[std::size_t(r.kept_restart)];
+  const IcaRun& other = r.runs[std::size_t(1 - r.kept_restart)];
+  EXPECT_GE(kept.total_negentropy, other.total_negentropy);
+  EXPECT_GT(kept.iterations, 5);  // continued past the screen
+  // The kept run's total negentropy is that of the returned rotation.
+  double total = 0;
+  for (double v : r.negentropy) total += v;
+  EXPECT_NEAR(total, kept.total_negentropy, 1e-12 * total);
+  EXPECT_EQ(w.rows(), 12);
+  // Off: screen_starts ≤ restarts runs every start to the end, as before.
+  o.screen_starts = 2;
+  IcaReport off;
+  fastica_rotation(z, o, off);
+  EXPECT_TRUE(off.screen_negentropy.empty());
+  EXPECT_EQ(off.runs[0].start, 0);
+  EXPECT_EQ(off.runs[1].start, 1);
+}
+
+// A single start lands in a poor optimum that involves several components — the pairwise
+// refinement (on in both) cannot leave it — for 3 of 20 seeds of this 24-source problem; the
+// default (screened restarts) recovers every source from the same seeds.
+TEST(Screen, DefaultRecoversAPoorMultiComponentOptimumOfASingleStart) {
+  const Eigen::MatrixXd z = testing::hard_sources(24, 1000, 7);  // true unmixing: identity
+  for (std::uint64_t seed : {8u, 18u, 19u}) {
+    IcaOptions single;
+    single.seed = seed;
+    single.screen_starts = 0;
+    IcaReport rs;
+    const Eigen::MatrixXd ws = fastica_rotation(z, single, rs);
+    EXPECT_LT(worst_match(ws), 0.7) << "seed " << seed;
+    EXPECT_GT(amari_index(ws), 0.028) << "seed " << seed;
+    IcaOptions def;
+    def.seed = seed;
+    IcaReport rd;
+    const Eigen::MatrixXd wd = fastica_rotation(z, def, rd);
+    EXPECT_GT(worst_match(wd), 0.9) << "seed " << seed;
+    EXPECT_LT(amari_index(wd), 0.024) << "seed " << seed;
+    EXPECT_EQ(rd.screen_negentropy.size(), 8u);
+    EXPECT_GT(rd.runs[0].total_negentropy, rs.runs[0].total_negentropy) << "seed " << seed;
+  }
 }
 
 }  // namespace

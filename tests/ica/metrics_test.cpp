@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "clothmix/core/error.hpp"
 
 namespace clothmix::ica {
@@ -39,6 +41,18 @@ TEST(AmariIndex, OfProductMatchesOfMatrix) {
 TEST(AmariIndex, RejectsNonSquareAndShapeMismatch) {
   EXPECT_THROW(amari_index(Eigen::MatrixXd::Ones(2, 3)), UsageError);
   EXPECT_THROW(amari_index(Eigen::MatrixXd::Ones(2, 3), Eigen::MatrixXd::Ones(2, 2)), UsageError);
+}
+
+TEST(WorstMatch, IsOneForAScaledPermutationAndAboutCos45ForAMixedPair) {
+  Eigen::MatrixXd p(3, 3);
+  p << 0, -2, 0, 0.5, 0, 0, 0, 0, 3;
+  EXPECT_DOUBLE_EQ(worst_match(p), 1.0);
+  const double c = std::sqrt(0.5);
+  Eigen::MatrixXd q(3, 3);
+  q << c, c, 0, -c, c, 0, 0, 0, 1;  // sources 0 and 1 left mixed at 45°
+  EXPECT_NEAR(worst_match(q), c, 1e-15);
+  q.row(0).setZero();  // a zero estimate recovers nothing
+  EXPECT_NEAR(worst_match(q), c, 1e-15);
 }
 
 }  // namespace

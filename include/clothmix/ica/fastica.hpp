@@ -38,13 +38,21 @@ struct IcaOptions {
   std::uint64_t seed = 1;
   /// Runs from different seeded starts; the largest total negentropy wins, converged or not
   /// (docs/ica.md, "Restarts and trust"). With ≥ 2 runs every kept component is checked against
-  /// the other runs. Default 1: with the pairwise refinement one run keeps the 10× speed target;
-  /// 2–3 restarts fix poor optima the refinement cannot (docs/ica.md, "Benchmark").
+  /// the other runs. Default 1, chosen among `screen_starts` screened starts (below), which is what
+  /// escapes the multi-component poor optima the refinement cannot (docs/ica.md, "Benchmark").
   int restarts = 1;
   /// When some kept component is reproduced by no other run, further runs are added (one at a
   /// time, seeds continuing) until every kept component is reproduced or this many runs were
   /// made in total. ≤ restarts (the default 0, or restarts == 1) disables the extra runs.
   int max_restarts = 0;
+  /// Screened restarts (docs/ica.md, "Screened restarts"): when screen_starts > restarts
+  /// (parallel algorithm), screen_starts starts (the first as `init`, the others random) are
+  /// iterated screen_iterations times each, ranked by total negentropy, and only the best
+  /// `restarts` of them continue to convergence or max_iter. Several starts for little more than
+  /// the cost of one run; 0 (or ≤ restarts) = every start runs to the end, as before.
+  int screen_starts = 8;
+  /// Iterations per screened start (< max_iter; a start that converges earlier stops there).
+  int screen_iterations = 20;
   InitMode init = InitMode::Random;  ///< start of the first run; later restarts are random
   Eigen::MatrixXd w_init;            ///< a × a start when init == Given
   /// A kept component counts as reproduced by another run when some row of that run's rotation
@@ -84,7 +92,9 @@ struct RefineStats {
 
 /// One FastICA run (one restart).
 struct IcaRun {
-  int iterations = 0;
+  int start =
+      0;  ///< the start it came from: 0 = `init`, k ≥ 1 = random from Rng(seed).split(k + 1)
+  int iterations = 0;  ///< in all, including the screening iterations
   double final_change = 0;
   bool converged = false;
   double total_negentropy = 0;
@@ -114,6 +124,11 @@ struct IcaReport {
   int restarts = 1;      ///< runs made (restarts plus the extra runs, see max_restarts)
   int kept_restart = 0;  ///< index of the kept run in `runs`
   std::vector<IcaRun> runs;
+  /// Screened restarts: per screened start (index = start), its total negentropy after the
+  /// screening iterations, and the starts continued (best first). Empty without screening.
+  std::vector<double> screen_negentropy;
+  std::vector<int> screen_kept;
+  int screen_iterations = 0;  ///< iterations per screened start (0 = no screening)
   /// Per component (output order), the best |cosine| between it and a row of any other run's
   /// rotation (1 = reproduced exactly). Empty with a single run.
   std::vector<double> component_agreement;

@@ -15,4 +15,10 @@ double amari_index(const Eigen::Ref<const Eigen::MatrixXd>& p);
 double amari_index(const Eigen::Ref<const Eigen::MatrixXd>& w,
                    const Eigen::Ref<const Eigen::MatrixXd>& a);
 
+/// How well the worst true source is recovered from P = W A_true (n × n): min over true sources
+/// j of max over estimates i of |p_ij| / ‖p_i‖ (≈ the correlation of the estimate with the true
+/// source when both are unit-variance). 1 = every source found; a pair left mixed at 45° gives
+/// ≈ 0.71. Rows of P that are zero are skipped. The benchmark's `worst match` column.
+double worst_match(const Eigen::Ref<const Eigen::MatrixXd>& p);
+
 }  // namespace clothmix::ica
