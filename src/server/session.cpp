@@ -445,41 +445,64 @@ ApiResponse Session::save_locked(const std::string& body) {
     if (dir.empty()) dir = fs::current_path();
   }
   const fs::path recipe_path = dir / (name + ".toml");
-  const fs::path cache_path = dir / (name + ".pc2");
   std::error_code ec;
   if (!recipe_.file.empty() && fs::equivalent(recipe_path, recipe_.file, ec)) {
     throw BadRequest("name: '" + name + ".toml' is the recipe being viewed; choose another name",
                      409);
   }
-  if (!overwrite && (fs::exists(recipe_path) || fs::exists(cache_path))) {
-    throw BadRequest("name: " + recipe_path.filename().string() + " or " +
-                         cache_path.filename().string() +
-                         " already exists (set overwrite to replace it)",
-                     409);
-  }
 
   // The saved recipe: the loaded one with every edit as shown (all sources, ranges, parameters,
-  // solo / mute) and one output, the result's cache (the chosen edit's target).
+  // solo / mute) and one output per edited motion: STEM.pc2 for the chosen edit's target, and
+  // STEM.MOTION.pc2 for every other motion an edit changes (another edit's target, the mirror of
+  // a symmetric swap), so nothing shown is lost.
   app::Recipe saved = recipe_;
   saved.edits = edits_;
   const int target = saved.edits.at(chosen_).target;
-  app::OutputSpec output;
-  output.motion = saved.motions.at(static_cast<std::size_t>(target)).name;
-  output.path = cache_path.filename().string();  // relative to blend's --output-dir
-  saved.outputs = {output};
+  const std::vector<int> edited = app::run_edits(saved, *decomposition_).edited_motions;
+  std::vector<std::pair<int, fs::path>> caches = {{target, dir / (name + ".pc2")}};
+  for (int m : edited) {
+    if (m == target) continue;
+    std::string stem = saved.motions.at(static_cast<std::size_t>(m)).name;
+    if (!is_safe_file_stem(name + "." + stem)) stem = "motion" + std::to_string(m);
+    caches.emplace_back(m, dir / (name + "." + stem + ".pc2"));
+  }
+  if (!overwrite) {
+    std::vector<fs::path> written_paths = {recipe_path};
+    for (const auto& c : caches) written_paths.push_back(c.second);
+    for (const fs::path& p : written_paths) {
+      if (fs::exists(p)) {
+        throw BadRequest(
+            "name: " + p.filename().string() + " already exists (set overwrite to replace it)",
+            409);
+      }
+    }
+  }
+  saved.outputs.clear();
+  for (const auto& [m, path] : caches) {
+    app::OutputSpec output;
+    output.motion = saved.motions.at(static_cast<std::size_t>(m)).name;
+    output.path = path.filename().string();  // relative to blend's --output-dir
+    saved.outputs.push_back(output);
+  }
   app::save_recipe(saved, recipe_path.string());
 
-  // The cache, exactly as `clothmix blend` makes it: the saved recipe read back and its edits run
-  // on the decomposition held (the same inputs and ICA that blend recomputes from the recipe).
+  // The caches, exactly as `clothmix blend` makes them: the saved recipe read back and its edits
+  // run on the decomposition held (the same inputs and ICA that blend recomputes from the recipe).
   const app::Recipe reread = app::load_recipe(recipe_path.string());
   const synth::SynthesisResult synthesis = app::run_edits(reread, *decomposition_);
-  const mesh::Motion* result = synthesis.find(target);
-  if (result == nullptr) throw InternalError("the saved recipe did not edit its target motion");
-  io::write_motion(cache_path.string(), *result);
+  json written = json::array();
+  for (const auto& [m, path] : caches) {
+    const mesh::Motion* result = synthesis.find(m);
+    if (result == nullptr) throw InternalError("the saved recipe did not edit a motion it showed");
+    io::write_motion(path.string(), *result);
+    written.push_back(
+        {{"motion", saved.motions.at(static_cast<std::size_t>(m)).name}, {"cache", path.string()}});
+  }
   const Frames& shown = shown_locked();
-  const double difference = (result->X - shown).cwiseAbs().maxCoeff();
+  const double difference = (synthesis.find(target)->X - shown).cwiseAbs().maxCoeff();
   return json_response({{"recipe", recipe_path.string()},
-                        {"cache", cache_path.string()},
+                        {"cache", caches.front().second.string()},
+                        {"caches", written},
                         {"max_difference_to_shown", difference}});
 }
 

@@ -331,6 +331,54 @@ TEST_F(MultiEditSessionTest, saved_recipe_holds_every_edit_and_reproduces_the_re
   EXPECT_EQ((result->X - shown).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// A symmetric swap edits both motions: Save writes a cache for each, and `clothmix blend` of the
+// saved recipe gives both back.
+class SymmetricSwapSessionTest : public SessionTest {
+ protected:
+  void SetUp() override {
+    synth::EditSpec swap;
+    swap.target = 0;
+    swap.target_frames = {5, 25};
+    swap.sources = {synth::EditSource{.motion = 1, .frames = {12, 32}}};
+    swap.mode = synth::EditMode::Swap;
+    swap.symmetric = true;
+    open(tiny_motions(), {swap});
+  }
+};
+
+TEST_F(SymmetricSwapSessionTest, save_writes_every_edited_motion) {
+  const Frames shown = session_->result_positions();
+  const ApiResponse r = session_->post("save", R"({"name":"pair"})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json saved = json::parse(r.body);
+  EXPECT_EQ(saved["max_difference_to_shown"], 0.0);
+  ASSERT_EQ(saved["caches"].size(), 2u);
+  EXPECT_EQ(saved["caches"][0]["motion"], "wave");
+  EXPECT_EQ(saved["caches"][1]["motion"], "sway");
+  EXPECT_EQ(fs::path(saved["cache"].get<std::string>()).filename(), "pair.pc2");
+  EXPECT_EQ(fs::path(saved["caches"][1]["cache"].get<std::string>()).filename(), "pair.sway.pc2");
+
+  const app::Recipe reread = app::load_recipe((dir_.path() / "pair.toml").string());
+  ASSERT_EQ(reread.outputs.size(), 2u);
+  app::RunOptions run;
+  run.write_outputs = false;
+  const app::RecipeResult blended = app::run_recipe(reread, run);
+  for (int m : {0, 1}) {
+    const mesh::Motion* result = blended.synthesis.find(m);
+    ASSERT_NE(result, nullptr) << m;
+    const mesh::Motion cache = io::read_motion(saved["caches"][m]["cache"].get<std::string>());
+    EXPECT_LT((cache.X - result->X).cwiseAbs().maxCoeff(), 1e-6) << m;
+  }
+  EXPECT_EQ((blended.synthesis.find(0)->X - shown).cwiseAbs().maxCoeff(), 0.0);
+  // The mirror's cache differs from the unedited sway: the swap wrote into it.
+  EXPECT_GT((blended.synthesis.find(1)->X - tiny_motions()[1].X).cwiseAbs().maxCoeff(), 1e-3);
+  // A second save under the same name is refused for any of the files.
+  fs::remove(dir_.path() / "pair.toml");
+  fs::remove(dir_.path() / "pair.pc2");
+  EXPECT_THROW(session_->post("save", R"({"name":"pair"})"), BadRequest);
+  EXPECT_FALSE(fs::exists(dir_.path() / "pair.toml"));
+}
+
 TEST(SessionLoading, a_missing_cache_ends_in_an_error_state_with_the_message) {
   test::TempDir dir("session_missing");
   app::Recipe recipe;

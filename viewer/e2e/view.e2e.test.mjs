@@ -233,6 +233,21 @@ describe('clothmix view in headless Chromium', () => {
     const boxes = await page.evaluate(() => window.clothmix.panel.timeline.boxes
         .map((b) => [b.key, b.motion, b.begin, b.end]));
     assert.deepEqual(boxes, [['target', 0, 0, 12], ['source', 1, 0, 12], ['source', 2, 4, 16]]);
+    // The 3D view draws both sources of edit 2 when sources are shown.
+    await page.getByRole('checkbox', {name: 'source', exact: true}).check();
+    await page.waitForFunction(() => window.clothmix.loaded['source/1'] !== undefined, null,
+                               {timeout: 30_000});
+    await settle();
+    const sourceViews = await page.evaluate(() => {
+      const first = window.clothmix.loaded.source.frames.positions;
+      const second = window.clothmix.loaded['source/1'].frames.positions;
+      let differs = 0;
+      for (let i = 0; i < first.length; i++) differs = Math.max(differs, Math.abs(first[i] - second[i]));
+      return {differs, length: second.length};
+    });
+    assert.ok(sourceViews.length > 0 && sourceViews.differs > 1e-4,
+              `source 2 is drawn with its own frames (${JSON.stringify(sourceViews)})`);
+    await page.getByRole('checkbox', {name: 'source', exact: true}).uncheck();
     const before = await page.evaluate(() => Array.from(window.clothmix.loaded.result.frames.positions));
     await page.getByRole('slider', {name: 'p', exact: true}).fill('0.7');
     await page.waitForFunction(() => window.clothmix.state.server.params.p === 0.7, null,

@@ -11,6 +11,11 @@ export class ApiError extends Error {
   }
 }
 
+/** The URL path of a shown motion: each `/`-separated segment encoded (`source/1` stays two). */
+function motionPath(which) {
+  return String(which).split('/').map(encodeURIComponent).join('/');
+}
+
 async function errorOf(response) {
   let message = `${response.status} ${response.statusText || ''}`.trim();
   try {
@@ -65,14 +70,14 @@ export class Api {
     return {vertices: m.vertices, triangles: Uint32Array.from(m.triangles)};
   }
 
-  /** GET /api/frames/{which} (result, target, source) → parsed frames. */
+  /** GET /api/frames/{which} (result, target, source, source/K) → parsed frames. */
   async frames(which) {
-    return parseFrames(await this.binary(`/api/frames/${encodeURIComponent(which)}`));
+    return parseFrames(await this.binary(`/api/frames/${motionPath(which)}`));
   }
 
   /** GET /api/strain/{which} → parsed per-vertex strain. */
   async strain(which) {
-    return parseStrain(await this.binary(`/api/strain/${encodeURIComponent(which)}`));
+    return parseStrain(await this.binary(`/api/strain/${motionPath(which)}`));
   }
 
   /** GET /api/signals → every component's signal over the concatenated motions. */

@@ -16,3 +16,14 @@ export const MOTION_COLOURS = {
   target: 0x5aa0e8,
   source: 0x7cc77a,
 };
+
+/** Further sources of an edit (`source/K`, K ≥ 1): greens of their own, cycling. */
+const MORE_SOURCE_COLOURS = [0x3f9e6e, 0xb5d65a, 0x2e8f9a, 0x8fbf9f];
+
+/** Base colour of a shown motion: result, target, source or source/K. */
+export function motionColour(which) {
+  if (MOTION_COLOURS[which] !== undefined) return MOTION_COLOURS[which];
+  const k = Number(String(which).split('/')[1]);
+  return Number.isInteger(k) && k >= 1 ?
+    MORE_SOURCE_COLOURS[(k - 1) % MORE_SOURCE_COLOURS.length] : MOTION_COLOURS.source;
+}

@@ -15,6 +15,7 @@ import {
   setParam,
   setView,
   shownMotions,
+  sourceCount,
   toggleComponent,
 } from './state.js';
 
@@ -81,7 +82,7 @@ export class Controller {
   /** Loads whatever the current view shows and is not loaded for the current result version. */
   async refreshViews() {
     const version = this.state.server.result.version;
-    const shown = shownMotions(this.state.view);
+    const shown = shownMotions(this.state.view, sourceCount(this.state));
     for (const which of shown) {
       const have = this.loaded[which];
       if (!have || (!STATIC_MOTIONS.has(which) && have.version !== version)) {
@@ -185,7 +186,9 @@ export class Controller {
     this.panel.setMessage(`saving ${name}…`, 'busy');
     try {
       const saved = await this.api.save(name, overwrite);
-      this.panel.setMessage(`saved ${saved.recipe} and ${saved.cache}`, 'info');
+      const caches = Array.isArray(saved.caches) && saved.caches.length > 0 ?
+        saved.caches.map((c) => c.cache) : [saved.cache];
+      this.panel.setMessage(`saved ${saved.recipe} and ${caches.join(', ')}`, 'info');
       return saved;
     } catch (error) {
       this.panel.setMessage(error.message, 'error');

@@ -3,7 +3,7 @@
 import * as THREE from 'three';
 import {OrbitControls} from 'three/addons/controls/OrbitControls.js';
 
-import {MOTION_COLOURS, strainColour} from './colours.js';
+import {motionColour, strainColour} from './colours.js';
 import {frameSlice} from './protocol.js';
 
 export class ThreeRenderer {
@@ -62,7 +62,7 @@ export class ThreeRenderer {
     colours.setUsage(THREE.DynamicDrawUsage);
     geometry.setAttribute('color', colours);
     const material = new THREE.MeshStandardMaterial({
-      color: MOTION_COLOURS[which], side: THREE.DoubleSide, roughness: 0.75, metalness: 0.0,
+      color: motionColour(which), side: THREE.DoubleSide, roughness: 0.75, metalness: 0.0,
       transparent: false, opacity: 1,
     });
     const mesh = new THREE.Mesh(geometry, material);
@@ -85,7 +85,7 @@ export class ThreeRenderer {
     this.strain[which] = strain;
     const mesh = this.meshFor(which);
     mesh.material.vertexColors = Boolean(strain);
-    mesh.material.color.set(strain ? 0xffffff : MOTION_COLOURS[which]);
+    mesh.material.color.set(strain ? 0xffffff : motionColour(which));
     mesh.material.needsUpdate = true;
   }
 

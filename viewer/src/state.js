@@ -209,9 +209,25 @@ export function playbackFrame(view, startFrame, t) {
   return ((advanced % view.frameCount) + view.frameCount) % view.frameCount;
 }
 
-/** Motions the 3D view should draw, in left-to-right order for the side-by-side layout. */
-export function shownMotions(view) {
-  return ['target', 'source', 'result'].filter((w) => view.show[w]);
+/**
+ * Motions the 3D view should draw, in left-to-right order for the side-by-side layout. "source"
+ * shows every source of the chosen edit: `source` (the first), then `source/1` … `source/K−1`.
+ */
+export function shownMotions(view, sourceCount = 1) {
+  const shown = [];
+  if (view.show.target) shown.push('target');
+  if (view.show.source) {
+    shown.push('source');
+    for (let k = 1; k < sourceCount; ++k) shown.push(`source/${k}`);
+  }
+  if (view.show.result) shown.push('result');
+  return shown;
+}
+
+/** The number of sources of the chosen edit, from the server's state document (at least 1). */
+export function sourceCount(state) {
+  const sources = state.server && state.server.roles && state.server.roles.sources;
+  return Array.isArray(sources) && sources.length > 0 ? sources.length : 1;
 }
 
 /** Per-component status rows for the component list, from the server's state document. */

@@ -134,6 +134,30 @@ test('save waits for pending changes and reports the files', async () => {
   assert.match(panel.messages.at(-1)[1], /saved \/tmp\/x.toml and \/tmp\/x.pc2/);
 });
 
+test('the source view draws every source of the chosen edit', async () => {
+  const {server, renderer, controller} = setup({sources: 2});
+  await controller.start();
+  controller.setView('show.source', true);
+  await controller.pendingLoads;
+  assert.ok(server.requests.includes('GET /api/frames/source/1'), server.requests.join(' '));
+  const layout = renderer.calls.filter((c) => c[0] === 'setLayout').at(-1);
+  assert.equal(layout[1], 'source,source/1,result');
+  const loaded = renderer.calls.filter((c) => c[0] === 'setFrames').map((c) => c[1]);
+  assert.ok(loaded.includes('source/1'), loaded.join(' '));
+});
+
+test('save names every cache the server wrote', async () => {
+  const {server, panel, controller} = setup();
+  server.saveCaches = [
+    {motion: 'flag', cache: '/tmp/x.pc2'},
+    {motion: 'wave', cache: '/tmp/x.wave.pc2'},
+  ];
+  await controller.start();
+  await controller.save('mine');
+  assert.match(panel.messages.at(-1)[1],
+      /saved \/tmp\/x.toml and \/tmp\/x.pc2, \/tmp\/x.wave.pc2$/);
+});
+
 test('the edit selector moves every control to the chosen edit and posts to it', async () => {
   const {server, renderer, panel, controller} = setup({edits: 2});
   await controller.start();

@@ -3,10 +3,12 @@ import {encodeMatrix} from '../src/protocol.js';
 
 /**
  * A server of 2 motions × 4 frames of a 3-vertex mesh; α of the chosen edit moves the result's x
- * by α. `edits` edits (all of motion 0 from motion 1), each with its own parameters.
+ * by α. `edits` edits (all of motion 0 from motion 1; with `sources` = 2 also from motion 0 as a
+ * second source, served as frames/source/1), each with its own parameters.
  */
 export class FakeServer {
-  constructor({edits = 1} = {}) {
+  constructor({edits = 1, sources = 1} = {}) {
+    this.sources = sources === 2 ? [1, 0] : [1];
     this.version = 1;
     this.edits = Array.from({length: edits}, (_, k) => ({
       mode: 'weighted', alpha: 0.5 + 0.1 * k, beta: null, constraint: true, p: 0.9,
@@ -27,11 +29,11 @@ export class FakeServer {
       status: 'ready',
       edit: this.chosen,
       edit_count: this.edits.length,
-      edits: this.edits.map((params, index) => ({index, target: 0, sources: [1],
+      edits: this.edits.map((params, index) => ({index, target: 0, sources: this.sources,
                                                  params: structuredClone(params)})),
       motions: [{name: 'flag', frames: 4, offset: 0, fps: 24},
                 {name: 'wave', frames: 4, offset: 4, fps: 24}],
-      roles: {target: 0, source: 1, sources: [1]},
+      roles: {target: 0, source: 1, sources: this.sources},
       params: structuredClone(this.params),
       components: [{index: 0, share: 0.7, selected: 1}, {index: 1, share: 0.3, selected: 1}],
       result: {version: this.version, frames: 4, fps: 24, compute_ms: 1.5},
@@ -44,7 +46,8 @@ export class FakeServer {
   }
 
   frames(which) {
-    const shift = which === 'result' ? this.params.alpha : which === 'source' ? 10 : 0;
+    const shifts = {source: 10, 'source/1': 20};
+    const shift = which === 'result' ? this.params.alpha : shifts[which] ?? 0;
     const values = [];
     for (let f = 0; f < 4; f++) {
       for (let v = 0; v < 3; v++) values.push(v + shift, f, 0);
@@ -80,7 +83,9 @@ export class FakeServer {
       return json(this.state());
     }
     if (url === '/api/save' && method === 'POST') {
-      return json({recipe: '/tmp/x.toml', cache: '/tmp/x.pc2', max_difference_to_shown: 0});
+      const answer = {recipe: '/tmp/x.toml', cache: '/tmp/x.pc2', max_difference_to_shown: 0};
+      if (this.saveCaches) answer.caches = this.saveCaches;
+      return json(answer);
     }
     return json({error: 'not found'}, 404);
   }

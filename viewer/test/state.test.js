@@ -13,6 +13,7 @@ import {
   setParam,
   setView,
   shownMotions,
+  sourceCount,
   toggleComponent,
 } from '../src/state.js';
 
@@ -201,4 +202,12 @@ test('editLabels names every edit by its motions', () => {
                    ['edit 1: flag ← wave', 'edit 2: flag ← wave + twist']);
   assert.deepEqual(editLabels(readyServer()), ['edit 1: flag ← wave']);
   assert.deepEqual(editLabels(null), []);
+});
+
+test('shownMotions lists every source of the chosen edit when sources are shown', () => {
+  const view = {show: {target: true, source: true, result: true}};
+  assert.deepEqual(shownMotions(view, 3), ['target', 'source', 'source/1', 'source/2', 'result']);
+  assert.deepEqual(shownMotions(view), ['target', 'source', 'result']);
+  assert.deepEqual(sourceCount({server: {roles: {sources: [1, 2]}}}), 2);
+  assert.deepEqual(sourceCount({server: null}), 1);
 });
