@@ -3,8 +3,11 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <set>
@@ -27,12 +30,15 @@ std::vector<DemoItem> demo_items() {
       {"fig5", "Figure 5: natural flutter + artificial motion"},
       {"fig6_constrained", "Figure 6 (left): weighted mix with α + pβ = 1"},
       {"fig6_unconstrained", "Figure 6 (right): the same mix without the constraint"},
-      {"swap", "Swap of components between two simulations (Shapiro et al.)"},
+      {"swap", "Swap of all components between two simulations (Shapiro et al.)"},
+      {"swap_per_frame", "Swap of the dominant components per frame (p = 0.7)"},
       {"select_frame_p70", "Per-frame selection, p = 0.7"},
       {"select_frame_p95", "Per-frame selection, p = 0.95"},
       {"select_interval_p70", "Per-interval selection, p = 0.7"},
       {"select_interval_p95", "Per-interval selection, p = 0.95"},
       {"identity", "Identity check: α = 1, β = 0"},
+      {"drape_mix", "Two simulated drapes mixed: 0.7 cotton + 0.3 silk"},
+      {"drape_swap", "Swap between the two drapes, per frame (p = 0.9)"},
   };
 }
 
@@ -359,6 +365,49 @@ std::vector<std::string> findings(const std::vector<RunRecord>& runs) {
             ? "the unconstrained mix over-stretches"
             : "the unconstrained mix does NOT stretch more here"));
   }
+  // The swaps and the drape mixes: how close to cloth they are (stretch against the inputs' own,
+  // the lowest point against the ground) and to what they mix.
+  const auto mix_finding = [&](const std::string& id, const std::string& what) {
+    const RunRecord* r = find_run(runs, id);
+    if (!r || r->result.synthesis.motions.empty()) return;
+    const ReportMeasures& m = r->report.measures;
+    std::string inputs;
+    std::string rms;
+    double input_stretch = 0;
+    double input_height = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < r->recipe.motions.size(); ++k) {
+      const std::string& name = r->recipe.motions[k].name;
+      if (k < r->result.input_measures.size()) {
+        const auto& im = r->result.input_measures[k];
+        inputs +=
+            fmt::format("{}{} {:.2f}%", inputs.empty() ? "" : ", ", name, 100 * im.max_stretch);
+        input_stretch = std::max(input_stretch, im.max_stretch);
+        input_height = std::min(input_height, im.min_height);
+      }
+      if (const auto* d = difference_to(r->report, name)) {
+        rms += fmt::format("{}{} {:.1f} mm", rms.empty() ? "" : ", ", name, d->rms_mm);
+      }
+    }
+    const double below = -std::min(m.min_height, 0.0);
+    out.push_back(fmt::format(
+        "{}: largest stretch {:.2f}% (the inputs: {}), compression {:.1f}%, lowest point {:.0f} mm "
+        "{} the ground{}; RMS to {}. {}",
+        what, 100 * m.max_stretch, inputs, 100 * m.max_compression, 1000 * std::abs(m.min_height),
+        m.min_height >= 0 ? "above" : "BELOW",
+        below > 0.001 ? fmt::format(" (the mix PENETRATES the ground by {:.0f} mm)", 1000 * below)
+                      : "",
+        rms,
+        m.max_stretch <= input_stretch + 0.005 && m.min_height >= input_height - 0.001
+            ? "It stretches no more than the simulations themselves and stays above the ground."
+            : "It is NOT cloth: it over-stretches or goes below the ground where the simulations "
+              "do not (a partial mix of two different motions; docs/demo.md)."));
+  };
+  mix_finding("swap",
+              "Swap of all components, flag ← breeze (truncated decomposition, the residual "
+              "follows the weights)");
+  mix_finding("swap_per_frame", "Swap of the dominant components per frame, flag ← breeze");
+  mix_finding("drape_mix", "Drape mix, 0.7 cotton + 0.3 silk over all components");
+  mix_finding("drape_swap", "Drape swap per frame (p = 0.9), cotton ← silk");
   for (const ReportThreshold& t : threshold_comparisons(runs)) {
     const ReportSelection* sa = first_selection(runs, t.low);
     const ReportSelection* sb = first_selection(runs, t.high);

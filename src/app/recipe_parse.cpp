@@ -300,7 +300,7 @@ Recipe parse_recipe(const std::string& text, const std::string& file, const std:
           .value_or(synth::ReconstructMode::Residual);
   recipe.synthesis.residual =
       top.choice<synth::ResidualMode>("residual", synth::parse_residual_mode)
-          .value_or(synth::ResidualMode::Scaled);
+          .value_or(synth::ResidualMode::Follow);
 
   // [[edits]]
   const toml::array* edits = top.array("edits", "an array of tables");

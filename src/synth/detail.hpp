@@ -1,6 +1,9 @@
 #pragma once
 // Private helpers of the synth module.
+#include <functional>
+
 #include "clothmix/synth/decompose.hpp"
+#include "clothmix/synth/reconstruct.hpp"
 
 namespace clothmix::synth::detail {
 
@@ -13,17 +16,21 @@ Decomposition assemble(std::vector<mesh::Motion> motions, Domain domain, Eigen::
 namespace clothmix::synth::detail {
 
 /// Columns [begin, end) (within motion `motion`) where `edited` differs from the model's sources
-/// or the residual factor `residual_scale` (N entries, or empty = all 1) is not 1; begin == end
-/// when none.
+/// or the residual `mix` (N entries, or empty = identity) is not the identity; begin == end when
+/// none.
 std::pair<Index, Index> changed_columns(const Decomposition& d,
                                         const Eigen::Ref<const Eigen::MatrixXd>& edited, int motion,
-                                        const Eigen::VectorXd& residual_scale = {});
+                                        const ResidualMix& mix = {});
+
+/// The change of global column `column`'s data from its residual entry:
+/// Σ_t w_t r_{c_t} − r_column + μ mean, with r of a column from `residual`.
+Eigen::VectorXd residual_delta(const Decomposition& d, Index column, const ResidualColumn& mix,
+                               const std::function<Eigen::VectorXd(Index)>& residual);
 
 /// The change of the domain data of motion `motion` over its local columns [begin, end):
-/// A (s'_j − s_j) + (ρ_j − 1) r_j (m × (end − begin)); `residual_scale` as above.
+/// A (s'_j − s_j) + the residual change (residual_delta) (m × (end − begin)); `mix` as above.
 Eigen::MatrixXd data_delta(const Decomposition& d, const Eigen::Ref<const Eigen::MatrixXd>& edited,
-                           int motion, Index begin, Index end,
-                           const Eigen::VectorXd& residual_scale);
+                           int motion, Index begin, Index end, const ResidualMix& mix);
 
 /// Adds a change of the domain data (m × (end − begin), local columns [begin, end)) to positions
 /// (3N × F) in place: directly (position domain) or integrated (velocity domain: frame 0's

@@ -262,6 +262,27 @@ Eigen::MatrixXd gather(const Eigen::Ref<const Eigen::MatrixXd>& s,
   return out;
 }
 
+/// w_j = Σ_i q_ij |ŝ_ij| / Σ_i |ŝ_ij| per column of the ranked frames ŝ (a × n): the share of
+/// L_Max (6) that the selected components carry; exactly 1 (0) when every (no) component is
+/// selected, the fraction of selected components when the column is zero.
+Eigen::VectorXd selected_share(const Eigen::Ref<const Eigen::MatrixXd>& ranked,
+                               const Eigen::MatrixXd& q) {
+  Eigen::VectorXd w(q.cols());
+  for (Index c = 0; c < q.cols(); ++c) {
+    const auto qc = q.col(c);
+    if (qc.minCoeff() >= 1) {
+      w(c) = 1;
+    } else if (qc.maxCoeff() <= 0) {
+      w(c) = 0;
+    } else {
+      const double total = ranked.col(c).cwiseAbs().sum();
+      w(c) = total > 0 ? qc.cwiseProduct(ranked.col(c).cwiseAbs()).sum() / total
+                       : qc.sum() / static_cast<double>(qc.size());
+    }
+  }
+  return w;
+}
+
 }  // namespace
 
 EditPlan build_plan(const Decomposition& d, const EditSpec& spec) {
@@ -291,23 +312,34 @@ EditPlan build_plan(const Decomposition& d, const Eigen::Ref<const Eigen::Matrix
   }
   plan.residual = spec.mode == EditMode::Weighted ? plan.weights.alpha : 1.0;
   plan.a = Eigen::MatrixXd::Constant(a, n, plan.residual);
+  plan.residual_a = Eigen::VectorXd::Constant(n, plan.residual);
   for (const auto& src : spec.sources) {
     plan.refs.push_back(map_frames(d, spec.target, spec.target_frames, src, spec.mapping));
-    Eigen::MatrixXd q = spec.selection.rank_on == RankOn::Target
-                            ? q_target
-                            : select(gather(sources, plan.refs.back()), spec.selection);
+    const bool on_target = spec.selection.rank_on == RankOn::Target;
+    const Eigen::MatrixXd ranked = on_target
+                                       ? Eigen::MatrixXd(sources.middleCols(
+                                             d.column(spec.target, plan.target_frames.begin), n))
+                                       : gather(sources, plan.refs.back());
+    Eigen::MatrixXd q = on_target ? q_target : select(ranked, spec.selection);
+    // The residual's selection (EditPlan::residual_share): the share of L_Max of the ranked frame
+    // that the selected components carry.
+    Eigen::VectorXd w = selected_share(ranked, q);
     const double share = src.weight / weight_sum;
     switch (spec.mode) {
       case EditMode::Swap:
         plan.a -= share * q;  // a = 1 − Σ_k w_k q^k: selected components are replaced
         plan.b.push_back(share * q);
+        plan.residual_a -= share * w;
+        plan.residual_b.push_back(share * w);
         break;
       case EditMode::Add:
       case EditMode::Weighted:
         plan.b.push_back(plan.weights.beta * share * q);
+        plan.residual_b.push_back(plan.weights.beta * share * w);
         break;
     }
     plan.q.push_back(std::move(q));
+    plan.residual_share.push_back(std::move(w));
   }
   return plan;
 }

@@ -20,7 +20,25 @@ Eigen::MatrixXd effect(const Decomposition& d, const Eigen::MatrixXd& edited, in
   return e;
 }
 
+// The identity residual entries of motion `motion`'s columns.
+ResidualMix identity_columns(const Decomposition& d, int motion) {
+  const MotionSpan& span = d.spans[static_cast<std::size_t>(motion)];
+  ResidualMix mix(static_cast<std::size_t>(span.frames));
+  for (Index j = 0; j < span.frames; ++j)
+    mix[static_cast<std::size_t>(j)].terms = {{span.offset + j, 1.0}};
+  return mix;
+}
+
 }  // namespace
+
+const Eigen::MatrixXd& Mixer::residual_of(int motion) {
+  const std::size_t k = static_cast<std::size_t>(motion);
+  if (residual_[k].size() == 0) {
+    const MotionSpan& span = d_->spans[k];
+    residual_[k] = truncation_residual(*d_, span.offset, span.offset + span.frames);
+  }
+  return residual_[k];
+}
 
 Mixer::Mixer(std::shared_ptr<const Decomposition> decomposition, ReconstructMode mode,
              ResidualMode residual)
@@ -29,7 +47,7 @@ Mixer::Mixer(std::shared_ptr<const Decomposition> decomposition, ReconstructMode
   edited_ = d_->model.sources;
   for (int k = 0; k < d_->motion_count(); ++k) {
     applied_.push_back(Eigen::MatrixXd::Zero(d_->component_count(), d_->spans[k].frames));
-    applied_rho_.push_back(Eigen::VectorXd::Zero(d_->spans[k].frames));
+    applied_mix_.push_back(identity_columns(*d_, k));
   }
   residual_.resize(static_cast<std::size_t>(d_->motion_count()));
   rebuild_all_positions();
@@ -114,7 +132,8 @@ void Mixer::set_residual_mode(ResidualMode mode) {
 
 void Mixer::reapply() {
   for (auto& e : applied_) e.setZero();
-  for (auto& r : applied_rho_) r.setZero();
+  for (int k = 0; k < d_->motion_count(); ++k)
+    applied_mix_[static_cast<std::size_t>(k)] = identity_columns(*d_, k);
   rebuild_all_positions();
   dirty_ = true;
   update();
@@ -142,29 +161,42 @@ std::vector<ChangedFrames> Mixer::update() {
       plan_edit.push_back(static_cast<int>(i));
     }
   }
-  // ρ_j − 1 per global column: the factor on the truncated residual (ResidualMode::Scaled).
-  Eigen::VectorXd rho = Eigen::VectorXd::Zero(d.column_count());
-  if (mode_ == ReconstructMode::Residual && residual_mode_ == ResidualMode::Scaled) {
-    rho = residual_scale(d, plans).array() - 1.0;
-  }
+  // The truncated residual of every column after the edits (ResidualMode; METHOD.md §4.3
+  // Decision), exactly as synthesize() computes it.
+  const ResidualMix mix =
+      mode_ == ReconstructMode::Residual ? residual_mix(d, plans, residual_mode_) : ResidualMix{};
+  const auto residual = [this, &d](Index c) -> Eigen::VectorXd {
+    const ColumnRef ref = d.column_ref(c);
+    return residual_of(ref.motion).col(ref.frame);
+  };
   for (int k = 0; k < d.motion_count(); ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     const MotionSpan& span = d.spans[kk];
     Eigen::MatrixXd now = effect(d, edited, k);
     const Eigen::MatrixXd diff = now - applied_[kk];
-    Eigen::VectorXd rho_now = rho.segment(span.offset, span.frames);
-    if (d.domain == Domain::Velocity) rho_now(0) = 0;  // frame 0's velocity is not used
-    const Eigen::VectorXd drho = rho_now - applied_rho_[kk];
+    ResidualMix mix_now = identity_columns(d, k);
+    if (!mix.empty()) {
+      // Frame 0's velocity is not used: its entry stays the identity.
+      for (Index j = d.domain == Domain::Velocity ? 1 : 0; j < span.frames; ++j)
+        mix_now[static_cast<std::size_t>(j)] = mix[static_cast<std::size_t>(span.offset + j)];
+    }
+    const ResidualMix& mix_was = applied_mix_[kk];
     const Index frames = diff.cols();
     Index lo = 0;
     while (lo < frames && diff.col(lo).isZero(0)) ++lo;
+    const auto same = [&](Index j) {
+      return mix_now[static_cast<std::size_t>(j)] == mix_was[static_cast<std::size_t>(j)];
+    };
     Index rlo = 0;
-    while (rlo < frames && drho(rlo) == 0) ++rlo;
+    while (rlo < frames && same(rlo)) ++rlo;
     if (lo == frames && rlo == frames) continue;  // this motion did not change
+    bool mix_identity = true;
+    for (Index j = 0; j < frames && mix_identity; ++j)
+      mix_identity = mix_now[static_cast<std::size_t>(j)].is_identity(span.offset + j);
     Frames& pos = positions_[kk];
     Index changed_lo = std::min(lo, rlo);
     Index changed_hi = 0;
-    if (now.isZero(0) && rho_now.isZero(0)) {
+    if (now.isZero(0) && mix_identity) {
       // Back to the unedited motion: restore it exactly rather than subtracting.
       const Frames& base = mode_ == ReconstructMode::Plain ? plain_base_[kk] : d.motions[kk].X;
       pos.rightCols(frames - changed_lo) = base.rightCols(frames - changed_lo);
@@ -184,18 +216,23 @@ std::vector<ChangedFrames> Mixer::update() {
       }
       if (rlo < frames) {
         Index rhi = frames;
-        while (rhi > rlo && drho(rhi - 1) == 0) --rhi;
-        if (residual_[kk].size() == 0) {
-          residual_[kk] = truncation_residual(d, span.offset, span.offset + span.frames);
+        while (rhi > rlo && same(rhi - 1)) --rhi;
+        // Only the columns whose residual entry changed: new change − applied change.
+        Eigen::MatrixXd delta_x = Eigen::MatrixXd::Zero(d.data.rows(), rhi - rlo);
+        for (Index j = rlo; j < rhi; ++j) {
+          if (same(j)) continue;
+          const Index g = span.offset + j;
+          const ResidualColumn& a = mix_now[static_cast<std::size_t>(j)];
+          const ResidualColumn& b = mix_was[static_cast<std::size_t>(j)];
+          if (!a.is_identity(g)) delta_x.col(j - rlo) += detail::residual_delta(d, g, a, residual);
+          if (!b.is_identity(g)) delta_x.col(j - rlo) -= detail::residual_delta(d, g, b, residual);
         }
-        const Eigen::MatrixXd delta_x =
-            residual_[kk].middleCols(rlo, rhi - rlo) * drho.segment(rlo, rhi - rlo).asDiagonal();
         detail::add_data_delta(d, rlo, rhi, delta_x, pos);
         changed_hi = std::max(changed_hi, d.domain == Domain::Velocity ? frames : rhi);
       }
     }
     applied_[kk] = std::move(now);
-    applied_rho_[kk] = std::move(rho_now);
+    applied_mix_[kk] = std::move(mix_now);
     changed.push_back({k, changed_lo, changed_hi});
   }
   edited_ = std::move(edited);
@@ -225,9 +262,9 @@ SynthesisResult Mixer::result() const {
   r.edited_sources = edited_;
   r.plans = plans_;
   r.plan_edit = plan_edit_;
-  r.residual_scale = mode_ == ReconstructMode::Residual && residual_mode_ == ResidualMode::Scaled
-                         ? residual_scale(*d_, plans_)
-                         : Eigen::VectorXd::Ones(d_->column_count());
+  if (mode_ == ReconstructMode::Residual)
+    r.residual_mix = residual_mix(*d_, plans_, residual_mode_);
+  r.residual_scale = own_residual_weights(*d_, r.residual_mix);
   for (int k = 0; k < d_->motion_count(); ++k) {
     bool edited = false;
     for (const auto& p : plans_) edited = edited || p.target == k;

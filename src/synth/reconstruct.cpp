@@ -19,13 +19,84 @@ ReconstructMode parse_reconstruct_mode(const std::string& text) {
 }
 
 std::string to_string(ResidualMode mode) {
-  return mode == ResidualMode::Scaled ? "scaled" : "kept";
+  switch (mode) {
+    case ResidualMode::Follow:
+      return "follow";
+    case ResidualMode::Scaled:
+      return "scaled";
+    case ResidualMode::Kept:
+      return "kept";
+  }
+  return "follow";
 }
 
 ResidualMode parse_residual_mode(const std::string& text) {
+  if (text == "follow") return ResidualMode::Follow;
   if (text == "scaled") return ResidualMode::Scaled;
   if (text == "kept") return ResidualMode::Kept;
-  throw UsageError("unknown residual mode '" + text + "' (expected scaled or kept)");
+  throw UsageError("unknown residual mode '" + text + "' (expected follow, scaled or kept)");
+}
+
+namespace {
+
+// Adds weight · r_column to the terms (merging a repeated column).
+void add_term(std::vector<ResidualTerm>& terms, Index column, double weight) {
+  if (weight == 0) return;
+  for (auto& t : terms) {
+    if (t.column == column) {
+      t.weight += weight;
+      return;
+    }
+  }
+  terms.push_back({column, weight});
+}
+
+ResidualMix identity_mix(const Decomposition& d) {
+  ResidualMix mix(static_cast<std::size_t>(d.column_count()));
+  for (Index j = 0; j < d.column_count(); ++j) mix[static_cast<std::size_t>(j)].terms = {{j, 1.0}};
+  return mix;
+}
+
+// The mix ReconstructOptions asks for: residual_mix, else residual_scale as ρ_j r_j, else none.
+ResidualMix options_mix(const Decomposition& d, const ReconstructOptions& options) {
+  if (!options.residual_mix.empty()) return options.residual_mix;
+  if (options.residual_scale.size() != d.column_count()) return {};
+  ResidualMix mix = identity_mix(d);
+  for (Index j = 0; j < d.column_count(); ++j)
+    mix[static_cast<std::size_t>(j)].terms[0].weight = options.residual_scale(j);
+  return mix;
+}
+
+}  // namespace
+
+ResidualMix residual_mix(const Decomposition& d, const std::vector<EditPlan>& plans,
+                         ResidualMode mode) {
+  if (mode == ResidualMode::Kept || plans.empty()) return {};
+  ResidualMix mix = identity_mix(d);
+  for (const EditPlan& plan : plans) {
+    for (std::size_t c = 0; c < plan.columns.size(); ++c) {
+      ResidualColumn& col = mix[static_cast<std::size_t>(plan.columns[c])];
+      if (mode == ResidualMode::Scaled) {
+        for (auto& t : col.terms) t.weight *= plan.residual;
+        continue;
+      }
+      // Follow (METHOD.md §4.3 Decision): u' = ρ u'_prev + Σ_k c^k u_{j'_k} with u = mean + r,
+      // so the terms scale by ρ, gain c^k r_{j'_k}, and 1 + μ' = ρ (1 + μ) + Σ_k c^k.
+      const Index cc = static_cast<Index>(c);
+      const double rho = plan.residual_a.size() > cc ? plan.residual_a(cc) : plan.residual;
+      for (auto& t : col.terms) t.weight *= rho;
+      double sum_c = 0;
+      for (std::size_t k = 0; k < plan.residual_b.size(); ++k) {
+        const double ck = plan.residual_b[k](cc);
+        const SourceColumn& r = plan.refs[k][c];
+        add_term(col.terms, r.col0, ck * (1 - r.t));
+        if (r.t != 0) add_term(col.terms, r.col1, ck * r.t);
+        sum_c += ck;
+      }
+      col.mean_weight = rho * (1 + col.mean_weight) + sum_c - 1;
+    }
+  }
+  return mix;
 }
 
 Eigen::VectorXd residual_scale(const Decomposition& d, const std::vector<EditPlan>& plans) {
@@ -33,6 +104,18 @@ Eigen::VectorXd residual_scale(const Decomposition& d, const std::vector<EditPla
   for (const auto& plan : plans)
     for (Index j : plan.columns) rho(j) *= plan.residual;
   return rho;
+}
+
+Eigen::VectorXd own_residual_weights(const Decomposition& d, const ResidualMix& mix) {
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(d.column_count());
+  if (static_cast<Index>(mix.size()) != d.column_count()) return w;
+  for (Index j = 0; j < d.column_count(); ++j) {
+    double own = 0;
+    for (const auto& t : mix[static_cast<std::size_t>(j)].terms)
+      if (t.column == j) own += t.weight;
+    w(j) = own;
+  }
+  return w;
 }
 
 Eigen::MatrixXd truncation_residual(const Decomposition& d, Index begin, Index end) {
@@ -44,14 +127,15 @@ Eigen::MatrixXd truncation_residual(const Decomposition& d, Index begin, Index e
 
 std::pair<Index, Index> detail::changed_columns(const Decomposition& d,
                                                 const Eigen::Ref<const Eigen::MatrixXd>& edited,
-                                                int motion, const Eigen::VectorXd& residual_scale) {
+                                                int motion, const ResidualMix& mix) {
   const MotionSpan& span = d.spans.at(static_cast<std::size_t>(motion));
   Index begin = span.frames;
   Index end = 0;
-  const bool scaled = residual_scale.size() == d.column_count();
+  const bool mixed = static_cast<Index>(mix.size()) == d.column_count();
   for (Index j = 0; j < span.frames; ++j) {
-    if (edited.col(span.offset + j) != d.model.sources.col(span.offset + j) ||
-        (scaled && residual_scale(span.offset + j) != 1.0)) {
+    const Index g = span.offset + j;
+    if (edited.col(g) != d.model.sources.col(g) ||
+        (mixed && !mix[static_cast<std::size_t>(g)].is_identity(g))) {
       begin = std::min(begin, j);
       end = j + 1;
     }
@@ -60,17 +144,34 @@ std::pair<Index, Index> detail::changed_columns(const Decomposition& d,
   return {begin, end};
 }
 
+Eigen::VectorXd detail::residual_delta(const Decomposition& d, Index column,
+                                       const ResidualColumn& mix,
+                                       const std::function<Eigen::VectorXd(Index)>& residual) {
+  Eigen::VectorXd out = mix.mean_weight * d.model.mean;
+  bool own = false;
+  for (const auto& t : mix.terms) {
+    const double w = t.column == column ? t.weight - 1 : t.weight;
+    own = own || t.column == column;
+    if (w != 0) out.noalias() += w * residual(t.column);
+  }
+  if (!own) out.noalias() -= residual(column);
+  return out;
+}
+
 Eigen::MatrixXd detail::data_delta(const Decomposition& d,
                                    const Eigen::Ref<const Eigen::MatrixXd>& edited, int motion,
-                                   Index begin, Index end, const Eigen::VectorXd& residual_scale) {
+                                   Index begin, Index end, const ResidualMix& mix) {
   const Index g = d.spans.at(static_cast<std::size_t>(motion)).offset + begin;
   const Index n = end - begin;
   Eigen::MatrixXd delta =
       d.model.mixing * (edited.middleCols(g, n) - d.model.sources.middleCols(g, n));
-  if (residual_scale.size() == d.column_count()) {
-    const Eigen::VectorXd factor = residual_scale.segment(g, n).array() - 1.0;
-    if (!factor.isZero(0)) {
-      delta.noalias() += truncation_residual(d, g, g + n) * factor.asDiagonal();
+  if (static_cast<Index>(mix.size()) == d.column_count()) {
+    const auto residual = [&](Index c) -> Eigen::VectorXd {
+      return truncation_residual(d, c, c + 1).col(0);
+    };
+    for (Index j = 0; j < n; ++j) {
+      const ResidualColumn& col = mix[static_cast<std::size_t>(g + j)];
+      if (!col.is_identity(g + j)) delta.col(j) += residual_delta(d, g + j, col, residual);
     }
   }
   return delta;
@@ -105,10 +206,10 @@ Eigen::MatrixXd reconstruct_data(const Decomposition& d,
     return x;
   }
   Eigen::MatrixXd x = d.data.middleCols(span.offset, span.frames);
-  const auto [begin, end] = detail::changed_columns(d, edited, motion, options.residual_scale);
+  const ResidualMix mix = options_mix(d, options);
+  const auto [begin, end] = detail::changed_columns(d, edited, motion, mix);
   if (end > begin) {
-    x.middleCols(begin, end - begin) +=
-        detail::data_delta(d, edited, motion, begin, end, options.residual_scale);
+    x.middleCols(begin, end - begin) += detail::data_delta(d, edited, motion, begin, end, mix);
   }
   return x;
 }
@@ -136,11 +237,11 @@ mesh::Motion reconstruct_motion(const Decomposition& d,
   // Residual: start from the input positions and add the (integrated) change of the changed
   // columns, so frames before the first edited one stay exactly as they were.
   out.X = input.X;
-  const auto [begin, end] = detail::changed_columns(d, edited, motion, options.residual_scale);
+  const ResidualMix mix = options_mix(d, options);
+  const auto [begin, end] = detail::changed_columns(d, edited, motion, mix);
   if (end > begin) {
-    detail::add_data_delta(
-        d, begin, end, detail::data_delta(d, edited, motion, begin, end, options.residual_scale),
-        out.X);
+    detail::add_data_delta(d, begin, end, detail::data_delta(d, edited, motion, begin, end, mix),
+                           out.X);
   }
   return out;
 }
@@ -180,12 +281,11 @@ SynthesisResult synthesize(const Decomposition& d, const std::vector<EditSpec>& 
     }
   }
   ReconstructOptions reconstruct{.mode = options.reconstruct};
-  result.residual_scale = Eigen::VectorXd::Ones(d.column_count());
-  if (options.reconstruct == ReconstructMode::Residual &&
-      options.residual == ResidualMode::Scaled) {
-    result.residual_scale = residual_scale(d, result.plans);
-    reconstruct.residual_scale = result.residual_scale;
+  if (options.reconstruct == ReconstructMode::Residual) {
+    result.residual_mix = residual_mix(d, result.plans, options.residual);
+    reconstruct.residual_mix = result.residual_mix;
   }
+  result.residual_scale = own_residual_weights(d, result.residual_mix);
   std::size_t done = 0;
   for (int motion : edited) {
     report_progress(options.progress,

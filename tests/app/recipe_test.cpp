@@ -270,7 +270,10 @@ TEST_F(RecipeTest, ResidualModeAndComponentCapKeys) {
   EXPECT_NE(saved.find("residual = \"kept\""), std::string::npos);
   EXPECT_NE(saved.find("frames_per_component = 7"), std::string::npos);
   const Recipe defaults = load_recipe(write("defaults.toml", recipe("alpha = 0.5")));
-  EXPECT_EQ(defaults.synthesis.residual, synth::ResidualMode::Scaled);
+  EXPECT_EQ(defaults.synthesis.residual, synth::ResidualMode::Follow);
+  EXPECT_EQ(load_recipe(write("scaled.toml", recipe("alpha = 0.5", "residual = \"scaled\"\n")))
+                .synthesis.residual,
+            synth::ResidualMode::Scaled);
   EXPECT_EQ(defaults.decompose.frames_per_component, 10);
   expect_input_error(
       [&] { load_recipe(write("recipe.toml", recipe("alpha = 0.5", "residual = \"half\"\n"))); },

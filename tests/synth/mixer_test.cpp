@@ -15,7 +15,7 @@ double max_diff(const Frames& a, const Frames& b) { return (a - b).cwiseAbs().ma
 
 void expect_matches(const Mixer& mixer, const std::vector<EditSpec>& edits,
                     ReconstructMode mode = ReconstructMode::Residual,
-                    ResidualMode residual = ResidualMode::Scaled) {
+                    ResidualMode residual = ResidualMode::Follow) {
   const SynthesisResult ref =
       synthesize(mixer.decomposition(), edits, {.reconstruct = mode, .residual = residual});
   EXPECT_LE((mixer.edited_sources() - ref.edited_sources).cwiseAbs().maxCoeff(), 1e-13);
@@ -80,7 +80,12 @@ TEST(Mixer, TruncatedResidualIsScaledLikeTheBatchPath) {
   // exactly as synthesize() does, and switching to ResidualMode::Kept must match it too.
   for (Domain domain : {Domain::Velocity, Domain::Position}) {
     auto d = std::make_shared<const Decomposition>(hand_decomposition({18, 14}, domain, 4));
-    Mixer mixer(d);
+    Mixer mixer(d, ReconstructMode::Residual, ResidualMode::Scaled);
+    const auto expect_matches = [](const Mixer& m, const std::vector<EditSpec>& edits,
+                                   ReconstructMode mode = ReconstructMode::Residual,
+                                   ResidualMode residual = ResidualMode::Scaled) {
+      synth::expect_matches(m, edits, mode, residual);
+    };
     EditSpec e;
     e.target_frames = {3, 11};
     e.sources = {EditSource{1, {1, 9}, 1.0}};

@@ -73,7 +73,7 @@ TEST(Reconstruct, ScaledResidualTreatsTheTruncatedPartLikeUnselectedComponents) 
     e.beta = 0.0;
     e.constrain = false;
     const double alpha = 0.3;
-    const SynthesisResult scaled = synthesize(d, {e});
+    const SynthesisResult scaled = synthesize(d, {e}, {.residual = ResidualMode::Scaled});
     ASSERT_EQ(scaled.plans.size(), 1u);
     EXPECT_DOUBLE_EQ(scaled.plans[0].residual, alpha);
     EXPECT_DOUBLE_EQ(scaled.residual_scale(5), alpha);
@@ -108,7 +108,7 @@ TEST(Reconstruct, ScaledResidualIsOneForSwapAndAdd) {
     EditSpec e;
     e.mode = mode;
     e.sources = {EditSource{1, {}, 1.0}};
-    const SynthesisResult scaled = synthesize(d, {e});
+    const SynthesisResult scaled = synthesize(d, {e}, {.residual = ResidualMode::Scaled});
     const SynthesisResult kept = synthesize(d, {e}, {.residual = ResidualMode::Kept});
     EXPECT_DOUBLE_EQ(scaled.plans[0].residual, 1.0);
     EXPECT_EQ(scaled.motions[0].X, kept.motions[0].X) << to_string(mode);

@@ -110,6 +110,21 @@ struct EditPlan {
   /// dropped is treated like the components the selection left out (METHOD.md §4.3 Decision;
   /// ReconstructOptions::residual_scale).
   double residual = 1;
+  /// ResidualMode::Follow (METHOD.md §4.3 Decision, docs/recipes.md "The truncated residual"):
+  /// the part of a column outside the components, u_j = x_j − A s_j (mean + truncated residual),
+  /// is mixed like one more component whose selection for source k at frame j is
+  /// residual_share[k](j) = w^k_j, the share of L_Max (6) of the ranked column that the selected
+  /// components carry (Σ_i q_ij |ŝ_ij| / Σ_i |ŝ_ij|; exactly 1 when every component is selected,
+  /// 0 when none is): u'_j = residual_a(j) u_j + Σ_k residual_b[k](j) u_{j'_k}, with
+  ///   swap:      residual_a = 1 − Σ_k σ_k w^k,  residual_b[k] = σ_k w^k
+  ///   weighted:  residual_a = α,                residual_b[k] = β σ_k w^k
+  ///   add:       residual_a = 1,                residual_b[k] = β σ_k w^k
+  /// (σ_k = the source's share of the weights). When every component is selected at j this is
+  /// the components' own a, b^k, so the edit acts on the whole column: a full swap gives the
+  /// source's x_{j'} exactly and a full weighted edit α x_j + β x_{j'}.
+  Eigen::VectorXd residual_a;                   ///< n
+  std::vector<Eigen::VectorXd> residual_b;      ///< K of n
+  std::vector<Eigen::VectorXd> residual_share;  ///< K of n: w^k_j
 };
 
 /// A problem found in an EditSpec: `key` names the part ("target", "target_frames",

@@ -23,7 +23,7 @@ class Mixer {
   /// `mode` and `residual` as in SynthesisOptions: the results equal synthesize()'s.
   explicit Mixer(std::shared_ptr<const Decomposition> decomposition,
                  ReconstructMode mode = ReconstructMode::Residual,
-                 ResidualMode residual = ResidualMode::Scaled);
+                 ResidualMode residual = ResidualMode::Follow);
 
   const Decomposition& decomposition() const { return *d_; }
 
@@ -83,8 +83,11 @@ class Mixer {
   /// Per motion, a × F: Δs (position domain) or its running sum from frame 1 (velocity domain)
   /// currently applied to positions_.
   std::vector<Eigen::MatrixXd> applied_;
-  /// Per motion, F: ρ_j − 1, the residual factor currently applied (ResidualMode::Scaled).
-  std::vector<Eigen::VectorXd> applied_rho_;
+  /// Per motion, F: the residual of each local column currently applied (ResidualMix entries;
+  /// identity where nothing is applied).
+  std::vector<ResidualMix> applied_mix_;
+  /// The truncated residual r of `motion` (computed once, cached in residual_).
+  const Eigen::MatrixXd& residual_of(int motion);
   /// Per motion, m × F: the truncated residual r (truncation_residual), computed the first time
   /// an edit scales it (empty until then).
   std::vector<Eigen::MatrixXd> residual_;

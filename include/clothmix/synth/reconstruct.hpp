@@ -21,27 +21,73 @@ ReconstructMode parse_reconstruct_mode(const std::string& text);  ///< throws Us
 /// What residual reconstruction does with the truncated residual r_j = x_j − mean − A s_j (the
 /// part of column j that PCA reduction dropped) of an edited column (METHOD.md §4.3 Decision).
 enum class ResidualMode {
-  /// Default: x'_j = x_j + A (s'_j − s_j) + (ρ_j − 1) r_j, with ρ_j the edit's factor for the
-  /// components it does not select (EditPlan::residual: α for weighted edits, 1 for add and swap).
+  /// Default: the part of the column outside the components, u_j = x_j − A s_j = mean + r_j, is
+  /// mixed by the edit like one more component (EditPlan::residual_a, residual_b: its selection is
+  /// the share of L_Max (6) the selected components carry, 1 when all are selected):
+  ///   x'_j = x_j + A (s'_j − s_j) + (u'_j − u_j),  u'_j = ρ_j u_j + Σ_k c^k_j u_{j'_k}.
+  /// When every component is selected at j this is x'_j = a x_j + Σ_k b^k x_{j'_k}: a full swap
+  /// gives the source motion exactly, truncated or not. Reproduces the input for α = 1, β = 0.
+  Follow,
+  /// The previous default: x'_j = x_j + A (s'_j − s_j) + (ρ_j − 1) r_j, with ρ_j the edit's factor
+  /// for the components it does not select (EditPlan::residual: α for weighted edits, 1 for add
+  /// and swap).
   /// The dropped part is treated like a non-selected component; equal to Kept when ρ = 1 and to
   /// A s' + mean when nothing was truncated.
   Scaled,
   Kept,  ///< x'_j = x_j + A (s'_j − s_j): r_j at full weight whatever α is
 };
 
-std::string to_string(ResidualMode mode);                   ///< "scaled", "kept"
+std::string to_string(ResidualMode mode);                   ///< "follow", "scaled", "kept"
 ResidualMode parse_residual_mode(const std::string& text);  ///< throws UsageError
+
+/// One term of an edited column's truncated residual: weight · r[:, column].
+struct ResidualTerm {
+  Index column = 0;  ///< global column
+  double weight = 1;
+  bool operator==(const ResidualTerm&) const = default;
+};
+
+/// The truncated residual of one edited column j after the edits, as a change of its domain
+/// data: Σ_t weight_t r_{column_t} − r_j + mean_weight · mean. Unedited: {(j, 1)}, 0.
+struct ResidualColumn {
+  std::vector<ResidualTerm> terms;
+  double mean_weight = 0;
+  bool operator==(const ResidualColumn&) const = default;
+  bool is_identity(Index column) const {
+    return mean_weight == 0 && terms.size() == 1 && terms[0].column == column &&
+           terms[0].weight == 1;
+  }
+};
+
+/// Per global column (N entries, or empty = nothing changes): what residual reconstruction does
+/// with the truncated residual (ResidualMode).
+using ResidualMix = std::vector<ResidualColumn>;
 
 struct ReconstructOptions {
   ReconstructMode mode = ReconstructMode::Residual;
   /// Residual mode: per global column (N entries) the factor ρ_j on the truncated residual r_j
-  /// (ResidualMode::Scaled); empty = 1 everywhere (r kept). synthesize() fills it from the plans.
+  /// (ResidualMode::Scaled); empty = 1 everywhere (r kept). Ignored when residual_mix is set.
   Eigen::VectorXd residual_scale;
+  /// Residual mode: the residual of every column (residual_mix()); empty = use residual_scale.
+  /// synthesize() fills it from the plans.
+  ResidualMix residual_mix;
 };
 
 /// Per global column (N), the product of EditPlan::residual over the plans that edit it (1 for
 /// columns no plan edits).
 Eigen::VectorXd residual_scale(const Decomposition& d, const std::vector<EditPlan>& plans);
+
+/// Per global column (N), the weight of its own truncated residual r_j in `mix` (1 where `mix` is
+/// empty).
+Eigen::VectorXd own_residual_weights(const Decomposition& d, const ResidualMix& mix);
+
+/// The residual of every global column after `plans` (in order, as apply_plan composes them;
+/// source terms read the unedited residual) for `mode`: Kept → empty; Scaled → ρ_j r_j
+/// (residual_scale); Follow → u'_j = ρ u_j + Σ_k c^k u_{j'_k} per plan (EditPlan::residual_a,
+/// residual_b; Resample splits a source term between its two columns), written as residual terms
+/// and a mean weight.
+ResidualMix residual_mix(const Decomposition& d, const std::vector<EditPlan>& plans,
+                         ResidualMode mode);
 
 /// The truncated residual r = x − mean 1ᵀ − A s over global columns [begin, end): m × (end −
 /// begin); zero (to rounding) when no component was dropped.
@@ -68,7 +114,7 @@ mesh::Motion reconstruct_motion(const Decomposition& d,
 
 struct SynthesisOptions {
   ReconstructMode reconstruct = ReconstructMode::Residual;  ///< METHOD.md §4.3 Decision
-  ResidualMode residual = ResidualMode::Scaled;             ///< residual reconstruction only
+  ResidualMode residual = ResidualMode::Follow;             ///< residual reconstruction only
   ProgressCallback progress;
 };
 
@@ -79,9 +125,11 @@ struct SynthesisResult {
   std::vector<int> plan_edit;         ///< per plan: index of the EditSpec it came from
   std::vector<int> edited_motions;    ///< motions changed by some plan, ascending
   std::vector<mesh::Motion> motions;  ///< per edited motion (same order): the reconstruction
-  /// Per global column (N), the factor ρ_j applied to the truncated residual (residual_scale();
-  /// all 1 with ResidualMode::Kept or plain reconstruction).
+  /// Per global column (N), the weight of the column's own truncated residual r_j after the
+  /// edits (ρ_j; all 1 with ResidualMode::Kept or plain reconstruction).
   Eigen::VectorXd residual_scale;
+  /// The residual of every column (residual_mix(); empty with Kept or plain reconstruction).
+  ResidualMix residual_mix;
   /// The reconstruction of `motion`, or nullptr when it was not edited.
   const mesh::Motion* find(int motion) const;
   /// q of plan `plan` as a × n (the union over its sources: 1 where any source mixes i at j).

@@ -64,8 +64,8 @@ foreach(i RANGE ${last})
   set(result_${id} ${i})
   check_files(results ${i})
 endforeach()
-foreach(id fig5 fig6_constrained fig6_unconstrained swap select_frame_p70 select_frame_p95
-           select_interval_p70 select_interval_p95 identity)
+foreach(id fig5 fig6_constrained fig6_unconstrained swap swap_per_frame select_frame_p70
+           select_frame_p95 select_interval_p70 select_interval_p95 identity drape_mix drape_swap)
   if(NOT DEFINED result_${id})
     message(FATAL_ERROR "report.json has no result '${id}'")
   endif()
@@ -142,10 +142,70 @@ foreach(k RANGE ${last})
   list(APPEND ratios "${sel} ${ratio}")
 endforeach()
 
+# A measure of the input motion called `name`.
+function(input_number var name)
+  string(JSON n LENGTH "${json}" inputs)
+  math(EXPR last "${n} - 1")
+  foreach(k RANGE ${last})
+    string(JSON in_name GET "${json}" inputs ${k} name)
+    if(in_name STREQUAL name)
+      string(JSON v GET "${json}" inputs ${k} ${ARGN})
+      set(${var} ${v} PARENT_SCOPE)
+      return()
+    endif()
+  endforeach()
+  message(FATAL_ERROR "report.json has no input '${name}'")
+endfunction()
+
+# The swap of all components (truncated decomposition, residual = "follow") is the breeze to
+# rounding, so it is cloth: its stretch is the breeze's own (~1.5 %; the per-frame swap and the
+# swap with the flag's residual kept reached 55-105 %). 15 % leaves room for simulator changes.
+difference(swap_breeze swap breeze)
+if(NOT swap_breeze LESS 1)
+  message(FATAL_ERROR "swap differs from the breeze by ${swap_breeze} mm RMS (expected < 1 mm: a "
+                      "full swap with the residual following the weights is the source)")
+endif()
+result_number(swap_stretch swap measures max_stretch)
+if(NOT swap_stretch LESS 0.15)
+  message(FATAL_ERROR "swap stretches by ${swap_stretch} (expected < 0.15)")
+endif()
+
+# The drapes are simulated and mixed: 0.7 cotton + 0.3 silk over all components is a convex
+# combination of the two simulations, so no edge stretches more than in either of them (triangle
+# inequality; the inputs stretch by ~2-2.5 %, the bound of 5 % leaves room for simulator changes)
+# and it stays above the ground (1 mm margin); it differs from both inputs.
+input_number(cotton_frames cotton frames)
+input_number(silk_frames silk frames)
+if(NOT cotton_frames GREATER 1 OR NOT silk_frames GREATER 1)
+  message(FATAL_ERROR "the drapes have ${cotton_frames} and ${silk_frames} frames")
+endif()
+result_number(mix_stretch drape_mix measures max_stretch)
+result_number(mix_height drape_mix measures min_height_m)
+if(NOT mix_stretch LESS 0.05)
+  message(FATAL_ERROR "drape_mix stretches by ${mix_stretch} (expected < 0.05: a convex mix of "
+                      "two simulations)")
+endif()
+if(NOT mix_height GREATER -0.001)
+  message(FATAL_ERROR "drape_mix goes ${mix_height} m below the ground (expected > -0.001)")
+endif()
+foreach(motion cotton silk)
+  difference(mix_${motion} drape_mix ${motion})
+  if(NOT mix_${motion} GREATER 1)
+    message(FATAL_ERROR "drape_mix is only ${mix_${motion}} mm from ${motion} (expected > 1 mm)")
+  endif()
+endforeach()
+# The per-frame drape swap is reported as it is (it is no cloth); it must have changed the drape.
+difference(dswap_cotton drape_swap cotton)
+if(NOT dswap_cotton GREATER 1)
+  message(FATAL_ERROR "drape_swap is only ${dswap_cotton} mm from the cotton drape")
+endif()
+
 # The simulated flag stays above the ground.
 string(JSON h GET "${json}" inputs 0 measures min_height_m)
 if(NOT h GREATER 0)
   message(FATAL_ERROR "first input's lowest point ${h} m is not above the ground")
 endif()
 message(STATUS "demo --quick: ${n_results} results, ${n_plots} plots; fig6 stretch ${c} < ${u}; "
-               "identity ${id_flag} mm; p 0.7 vs 0.95 ratio: ${ratios}")
+               "identity ${id_flag} mm; p 0.7 vs 0.95 ratio: ${ratios}; swap ${swap_breeze} mm "
+               "from the breeze, stretch ${swap_stretch}; drape_mix stretch ${mix_stretch}, lowest "
+               "${mix_height} m")
