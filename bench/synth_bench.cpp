@@ -59,10 +59,11 @@ synth::EditSpec edit(Index range, synth::SelectionMode mode) {
   return e;
 }
 
-void run(benchmark::State& state, synth::SelectionMode mode, bool change_p) {
+void run(benchmark::State& state, synth::SelectionMode mode, bool change_p,
+         synth::ResidualMode residual = synth::ResidualMode::Follow) {
   const int side = static_cast<int>(state.range(0));
   const Index range = state.range(1);
-  synth::Mixer mixer(make(side));
+  synth::Mixer mixer(make(side), synth::ReconstructMode::Residual, residual);
   mixer.set_edits({edit(range, mode)});
   mixer.update();
   int tick = 0;
@@ -81,6 +82,14 @@ void run(benchmark::State& state, synth::SelectionMode mode, bool change_p) {
 }
 
 void BM_MixerAlpha(benchmark::State& s) { run(s, synth::SelectionMode::All, false); }
+// The same α change with the residual scaled or kept instead of following the weights (the cost
+// of ResidualMode::Follow, side by side).
+void BM_MixerAlphaResidualScaled(benchmark::State& s) {
+  run(s, synth::SelectionMode::All, false, synth::ResidualMode::Scaled);
+}
+void BM_MixerAlphaResidualKept(benchmark::State& s) {
+  run(s, synth::SelectionMode::All, false, synth::ResidualMode::Kept);
+}
 void BM_MixerThresholdPerFrame(benchmark::State& s) {
   run(s, synth::SelectionMode::PerFrame, true);
 }
@@ -112,6 +121,8 @@ BENCHMARK(BM_MixerAlpha)
     ->Args({33, 200})
     ->Args({49, 200})
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MixerAlphaResidualScaled)->Args({65, 200})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MixerAlphaResidualKept)->Args({65, 200})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MixerThresholdPerFrame)->Args({65, 200})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MixerThresholdPerInterval)->Args({65, 200})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SynthesizeOneShot)->Args({65, 200})->Unit(benchmark::kMillisecond);

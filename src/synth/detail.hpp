@@ -22,10 +22,17 @@ std::pair<Index, Index> changed_columns(const Decomposition& d,
                                         const Eigen::Ref<const Eigen::MatrixXd>& edited, int motion,
                                         const ResidualMix& mix = {});
 
-/// The change of global column `column`'s data from its residual entry:
-/// Σ_t w_t r_{c_t} − r_column + μ mean, with r of a column from `residual`.
-Eigen::VectorXd residual_delta(const Decomposition& d, Index column, const ResidualColumn& mix,
-                               const std::function<Eigen::VectorXd(Index)>& residual);
+/// Adds weight · r_column (the truncated residual of global column `column`) to `out`.
+using AddResidual =
+    std::function<void(Index column, double weight, Eigen::Ref<Eigen::VectorXd> out)>;
+
+/// Adds to `out` the change of a column's data when its residual entry goes from `was` to `now`:
+/// Σ_now w_t r_{c_t} − Σ_was w_t r_{c_t} + (μ_now − μ_was) mean, the terms of one column merged
+/// so each residual column is read once (and not at all when its weight does not change). With
+/// `was` the identity {(j, 1)}, 0 this is the change from the unedited column j.
+void add_residual_change(const Decomposition& d, const ResidualColumn& now,
+                         const ResidualColumn& was, const AddResidual& add,
+                         Eigen::Ref<Eigen::VectorXd> out);
 
 /// The change of the domain data of motion `motion` over its local columns [begin, end):
 /// A (s'_j − s_j) + the residual change (residual_delta) (m × (end − begin)); `mix` as above.

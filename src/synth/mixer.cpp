@@ -165,9 +165,9 @@ std::vector<ChangedFrames> Mixer::update() {
   // Decision), exactly as synthesize() computes it.
   const ResidualMix mix =
       mode_ == ReconstructMode::Residual ? residual_mix(d, plans, residual_mode_) : ResidualMix{};
-  const auto residual = [this, &d](Index c) -> Eigen::VectorXd {
+  const auto add_residual = [this, &d](Index c, double w, Eigen::Ref<Eigen::VectorXd> out) {
     const ColumnRef ref = d.column_ref(c);
-    return residual_of(ref.motion).col(ref.frame);
+    out.noalias() += w * residual_of(ref.motion).col(ref.frame);
   };
   for (int k = 0; k < d.motion_count(); ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
@@ -221,11 +221,9 @@ std::vector<ChangedFrames> Mixer::update() {
         Eigen::MatrixXd delta_x = Eigen::MatrixXd::Zero(d.data.rows(), rhi - rlo);
         for (Index j = rlo; j < rhi; ++j) {
           if (same(j)) continue;
-          const Index g = span.offset + j;
-          const ResidualColumn& a = mix_now[static_cast<std::size_t>(j)];
-          const ResidualColumn& b = mix_was[static_cast<std::size_t>(j)];
-          if (!a.is_identity(g)) delta_x.col(j - rlo) += detail::residual_delta(d, g, a, residual);
-          if (!b.is_identity(g)) delta_x.col(j - rlo) -= detail::residual_delta(d, g, b, residual);
+          detail::add_residual_change(d, mix_now[static_cast<std::size_t>(j)],
+                                      mix_was[static_cast<std::size_t>(j)], add_residual,
+                                      delta_x.col(j - rlo));
         }
         detail::add_data_delta(d, rlo, rhi, delta_x, pos);
         changed_hi = std::max(changed_hi, d.domain == Domain::Velocity ? frames : rhi);

@@ -144,18 +144,24 @@ std::pair<Index, Index> detail::changed_columns(const Decomposition& d,
   return {begin, end};
 }
 
-Eigen::VectorXd detail::residual_delta(const Decomposition& d, Index column,
-                                       const ResidualColumn& mix,
-                                       const std::function<Eigen::VectorXd(Index)>& residual) {
-  Eigen::VectorXd out = mix.mean_weight * d.model.mean;
-  bool own = false;
-  for (const auto& t : mix.terms) {
-    const double w = t.column == column ? t.weight - 1 : t.weight;
-    own = own || t.column == column;
-    if (w != 0) out.noalias() += w * residual(t.column);
+void detail::add_residual_change(const Decomposition& d, const ResidualColumn& now,
+                                 const ResidualColumn& was, const AddResidual& add,
+                                 Eigen::Ref<Eigen::VectorXd> out) {
+  std::vector<ResidualTerm> terms;
+  terms.reserve(now.terms.size() + was.terms.size());
+  for (const auto& t : now.terms) terms.push_back(t);
+  for (const auto& t : was.terms) terms.push_back({t.column, -t.weight});
+  std::sort(terms.begin(), terms.end(),
+            [](const ResidualTerm& a, const ResidualTerm& b) { return a.column < b.column; });
+  for (std::size_t i = 0; i < terms.size();) {
+    double w = 0;
+    std::size_t k = i;
+    for (; k < terms.size() && terms[k].column == terms[i].column; ++k) w += terms[k].weight;
+    if (w != 0) add(terms[i].column, w, out);
+    i = k;
   }
-  if (!own) out.noalias() -= residual(column);
-  return out;
+  const double mean_weight = now.mean_weight - was.mean_weight;
+  if (mean_weight != 0) out.noalias() += mean_weight * d.model.mean;
 }
 
 Eigen::MatrixXd detail::data_delta(const Decomposition& d,
@@ -166,12 +172,14 @@ Eigen::MatrixXd detail::data_delta(const Decomposition& d,
   Eigen::MatrixXd delta =
       d.model.mixing * (edited.middleCols(g, n) - d.model.sources.middleCols(g, n));
   if (static_cast<Index>(mix.size()) == d.column_count()) {
-    const auto residual = [&](Index c) -> Eigen::VectorXd {
-      return truncation_residual(d, c, c + 1).col(0);
+    const auto add = [&](Index c, double w, Eigen::Ref<Eigen::VectorXd> out) {
+      out.noalias() += w * truncation_residual(d, c, c + 1).col(0);
     };
     for (Index j = 0; j < n; ++j) {
       const ResidualColumn& col = mix[static_cast<std::size_t>(g + j)];
-      if (!col.is_identity(g + j)) delta.col(j) += residual_delta(d, g + j, col, residual);
+      if (col.is_identity(g + j)) continue;
+      const ResidualColumn unedited{{ResidualTerm{g + j, 1.0}}, 0.0};
+      add_residual_change(d, col, unedited, add, delta.col(j));
     }
   }
   return delta;
