@@ -121,8 +121,14 @@ BENCHMARK(BM_MixerAlpha)
     ->Args({33, 200})
     ->Args({49, 200})
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_MixerAlphaResidualScaled)->Args({65, 200})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_MixerAlphaResidualKept)->Args({65, 200})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MixerAlphaResidualScaled)
+    ->Args({65, 200})
+    ->Args({65, 400})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MixerAlphaResidualKept)
+    ->Args({65, 200})
+    ->Args({65, 400})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MixerThresholdPerFrame)->Args({65, 200})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MixerThresholdPerInterval)->Args({65, 200})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SynthesizeOneShot)->Args({65, 200})->Unit(benchmark::kMillisecond);

@@ -218,7 +218,10 @@ std::vector<ChangedFrames> Mixer::update() {
         Index rhi = frames;
         while (rhi > rlo && same(rhi - 1)) --rhi;
         // Only the columns whose residual entry changed: new change − applied change.
-        Eigen::MatrixXd delta_x = Eigen::MatrixXd::Zero(d.data.rows(), rhi - rlo);
+        if (residual_work_.rows() != d.data.rows() || residual_work_.cols() < rhi - rlo)
+          residual_work_.resize(d.data.rows(), rhi - rlo);
+        auto delta_x = residual_work_.leftCols(rhi - rlo);
+        delta_x.setZero();
         for (Index j = rlo; j < rhi; ++j) {
           if (same(j)) continue;
           detail::add_residual_change(d, mix_now[static_cast<std::size_t>(j)],

@@ -91,6 +91,9 @@ class Mixer {
   /// Per motion, m × F: the truncated residual r (truncation_residual), computed the first time
   /// an edit scales it (empty until then).
   std::vector<Eigen::MatrixXd> residual_;
+  /// m × (≥ the widest changed range so far): update()'s residual change, kept between updates
+  /// (only grows) so that a slider change does not map and fault in tens of MB each time.
+  Eigen::MatrixXd residual_work_;
 };
 
 }  // namespace clothmix::synth
