@@ -458,9 +458,8 @@ ApiResponse Session::save_locked(const std::string& body) {
   app::Recipe saved = recipe_;
   saved.edits = edits_;
   const int target = saved.edits.at(chosen_).target;
-  const std::vector<int> edited = app::run_edits(saved, *decomposition_).edited_motions;
   std::vector<std::pair<int, fs::path>> caches = {{target, dir / (name + ".pc2")}};
-  for (int m : edited) {
+  for (int m : result_.edited_motions) {  // result_ is the synthesis of edits_, as shown
     if (m == target) continue;
     std::string stem = saved.motions.at(static_cast<std::size_t>(m)).name;
     if (!is_safe_file_stem(name + "." + stem)) stem = "motion" + std::to_string(m);
