@@ -15,6 +15,15 @@ option(CLOTHMIX_BUILD_VIEWER "Build the browser viewer and the view command" ${C
 option(CLOTHMIX_WERROR "Treat compiler warnings as errors" OFF)
 option(CLOTHMIX_ASSERT "Enable internal invariant checks (CLOTHMIX_ASSERT)" OFF)
 option(CLOTHMIX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The instruction set everything is compiled for (-march). The presets use x86-64-v3 (AVX2 + FMA:
+# Eigen's vectorised products, FastICA's whitening and the re-synthesis about 2x faster than with
+# the x86-64 baseline); empty = the compiler's default. One value for every target, so that all
+# translation units instantiate Eigen alike. docs/conventions.md, "Instruction set".
+set(CLOTHMIX_ARCH "" CACHE STRING
+    "Instruction set to compile for (-march=...): x86-64-v3, x86-64, native, or empty for the compiler's default")
+if(CLOTHMIX_ARCH)
+  add_compile_options(-march=${CLOTHMIX_ARCH})
+endif()
 
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)

@@ -34,32 +34,17 @@
 #include "clothmix/ica/fastica.hpp"
 #include "clothmix/ica/metrics.hpp"
 #include "clothmix/io/npy.hpp"
+#include "ica_sources.hpp"
 
 namespace {
 
 using clothmix::Index;
 using clothmix::Rng;
 namespace ica = clothmix::ica;
+using ica::bench_sources::independent_sources;
+using ica::bench_sources::smooth_noise;
 
 constexpr double kPi = 3.14159265358979323846;
-
-/// Smooth Gaussian noise: white noise through a moving average of `width` frames, twice.
-Eigen::VectorXd smooth_noise(Index n, Index width, Rng& rng) {
-  Eigen::VectorXd v(n + 2 * width);
-  for (Index j = 0; j < v.size(); ++j) v(j) = rng.normal();
-  for (int pass = 0; pass < 2; ++pass) {
-    Eigen::VectorXd w = Eigen::VectorXd::Zero(v.size());
-    for (Index j = 0; j < v.size(); ++j) {
-      const Index lo = std::max<Index>(0, j - width / 2);
-      const Index hi = std::min<Index>(v.size() - 1, j + width / 2);
-      w(j) = v.segment(lo, hi - lo + 1).mean();
-    }
-    v = w;
-  }
-  Eigen::VectorXd out = v.segment(width, n);
-  out.array() -= out.mean();
-  return out / std::sqrt(out.squaredNorm() / double(n));
-}
 
 /// k independent smooth sources over n frames, built to be as hard as cloth caches are:
 ///   i % 5 == 0: slow sway, a sine of 1–5 cycles plus 0.3 smooth noise (similar sub-Gaussians:
@@ -109,58 +94,6 @@ Eigen::MatrixXd cloth_like_sources(Index k, Index n, Rng& rng) {
     s.row(i) /= std::sqrt(s.row(i).squaredNorm() / double(n));
   }
   return s;
-}
-
-/// k independent sources over n frames for which a good separation exists but FastICA's fixed
-/// point has poor local optima for some starts (docs/ica.md, "Benchmark"):
-///   i % 6 == 0: sway, a sine of 15–55 cycles plus 0.3 smooth noise (sub-Gaussian; these five
-///               have nearly the same distribution),
-///   i % 6 == 1: saturated noise tanh(2.5 g) (sub-Gaussian),
-///   i % 6 == 2: cubed noise g³ (super-Gaussian),
-///   i % 6 == 3: exponentiated noise e^{1.2 g} (skewed),
-///   i % 6 == 4: sparse bursts (g − 1.5)₊² (very super-Gaussian),
-///   i % 6 == 5: weakly non-Gaussian, alternately g + 0.25 g² (slightly skewed) and
-///               sign(g) |g|^1.4 (slightly super-Gaussian),
-/// where g is Gaussian noise through a 3-frame moving average applied twice (smooth, but with
-/// enough independent samples in n frames). The rows are then symmetrically decorrelated,
-/// s ← (s sᵀ/n)^{-1/2} s, so that the true sources are exactly uncorrelated over the window and
-/// the true unmixing is an exact rotation of the whitened data.
-Eigen::MatrixXd independent_sources(Index k, Index n, Rng& rng) {
-  Eigen::MatrixXd s(k, n);
-  for (Index i = 0; i < k; ++i) {
-    const Eigen::VectorXd g = smooth_noise(n, 3, rng);
-    const double f = 15.0 + 40.0 * rng.uniform(), phi = 2 * kPi * rng.uniform();
-    const bool skewed = (i / 6) % 2 == 0;
-    for (Index j = 0; j < n; ++j) {
-      const double t = double(j) / double(n), x = g(j);
-      double v = 0;
-      switch (i % 6) {
-        case 0:
-          v = std::sin(2 * kPi * f * t + phi) + 0.3 * x;
-          break;
-        case 1:
-          v = std::tanh(2.5 * x);
-          break;
-        case 2:
-          v = x * x * x;
-          break;
-        case 3:
-          v = std::exp(1.2 * x);
-          break;
-        case 4:
-          v = x > 1.5 ? (x - 1.5) * (x - 1.5) : 0.0;
-          break;
-        default:
-          v = skewed ? x + 0.25 * x * x : (x < 0 ? -1.0 : 1.0) * std::pow(std::abs(x), 1.4);
-          break;
-      }
-      s(i, j) = v;
-    }
-    s.row(i).array() -= s.row(i).mean();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(s * s.transpose() / double(n));
-  return es.eigenvectors() * es.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() *
-         es.eigenvectors().transpose() * s;
 }
 
 /// Reads a float32 C-order (N, m) .npy written by write_npy_matrix(xᵀ, float32) straight into an
@@ -298,6 +231,9 @@ int child(const std::map<std::string, std::string>& a) {
     if (a.count("--refine")) o.refine = get(a, "--refine", "1") == "1";
     if (a.count("--refine-tol")) o.refine_tolerance = std::stod(get(a, "--refine-tol", "0"));
     if (a.count("--refine-angles")) o.refine_angles = std::stoi(get(a, "--refine-angles", "16"));
+    if (a.count("--cycle-tol")) o.cycle_tol = std::stod(get(a, "--cycle-tol", "1e-10"));
+    if (a.count("--no-cycle-stop")) o.stop_on_cycle = false;
+    if (a.count("--float-contrast")) o.float_contrast = true;
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = cpu_seconds();
     const ica::IcaModel m = f32 ? ica::decompose(xf, o) : ica::decompose(x, o);
@@ -311,10 +247,12 @@ int child(const std::map<std::string, std::string>& a) {
     restarts_used = std::max(restarts_used, int(r.runs.size()));
     std::printf(
         "SEED seed=%d amari=%.5f match=%.3f converged=%d iterations=%d change=%.2e runs=%zu "
-        "disagree=%d unstable=%zu rotated=%d gain=%.2e seconds=%.4f cpu=%.4f\n",
+        "disagree=%d unstable=%zu rotated=%d gain=%.2e seconds=%.4f cpu=%.4f neg=%.7f cycle=%d\n",
         seed, amaris.back(), ica::worst_match(p), int(r.converged), r.iterations, r.final_change,
         r.runs.size(), int(r.restarts_disagree), r.unstable_components.size(),
-        r.refine.pairs_rotated, r.refine.gain, times.back(), cpus.back());
+        r.refine.pairs_rotated, r.refine.gain, times.back(), cpus.back(),
+        r.runs[std::size_t(r.kept_restart)].total_negentropy,
+        int(r.runs[std::size_t(r.kept_restart)].cycle));
     if (seed == 1) {
       whiten_s = r.seconds_whiten;
       ica_s = r.seconds_fastica;
@@ -333,6 +271,9 @@ int child(const std::map<std::string, std::string>& a) {
       if (a.count("--screen-iterations"))
         o.screen_iterations = std::stoi(get(a, "--screen-iterations", "0"));
       if (a.count("--refine")) o.refine = get(a, "--refine", "1") == "1";
+      if (a.count("--cycle-tol")) o.cycle_tol = std::stod(get(a, "--cycle-tol", "1e-10"));
+      if (a.count("--no-cycle-stop")) o.stop_on_cycle = false;
+      if (a.count("--float-contrast")) o.float_contrast = true;
       ica::WhitenOptions wo;
       wo.components = k;
       const double c0 = cpu_seconds();

@@ -1,7 +1,7 @@
 // Prints per-frame cost of the cloth simulator on the shipped scenes at several resolutions:
 //   clothmix_sim_bench [--frames F] [--res 16,32,64] [--scenes flag,drop,drape] [--csv]
-//                      [--pre jacobi|ichol|cholesky|multigrid] [--refactor N] [--refactor-its N]
-//                      [--tol X]
+//                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
+//                      [--refactor-its N] [--tol X]
 //                      [--sweeps N]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
 // retries, p99 and max edge strain over the run, min collider distance.
@@ -66,10 +66,11 @@ int main(int argc, char** argv) {
     else if (a == "--sweeps" && i + 1 < argc)
       sweeps = std::atoi(argv[++i]);
     else {
-      fmt::print(stderr,
-                 "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
-                 "[--material M] [--csv] [--pre jacobi|ichol|cholesky|multigrid] [--refactor N] "
-                 "[--refactor-its N] [--tol X] [--sweeps N]\n");
+      fmt::print(
+          stderr,
+          "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
+          "[--material M] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N] "
+          "[--refactor-its N] [--tol X] [--sweeps N]\n");
       return 2;
     }
   }
@@ -93,6 +94,7 @@ int main(int argc, char** argv) {
       if (pre == "ichol") scene.solver.preconditioner = sim::PreconditionerType::IncompleteCholesky;
       if (pre == "cholesky") scene.solver.preconditioner = sim::PreconditionerType::Cholesky;
       if (pre == "multigrid") scene.solver.preconditioner = sim::PreconditionerType::Multigrid;
+      if (pre == "sgs") scene.solver.preconditioner = sim::PreconditionerType::SymmetricGaussSeidel;
       if (refactor >= 0) scene.solver.refactor_interval = refactor;
       if (refactor_its >= 0) scene.solver.refactor_iterations = refactor_its;
       if (tol > 0) scene.solver.cg_tolerance = tol;

@@ -1,7 +1,8 @@
 // Re-synthesis after a slider change (α, p, range) with synth::Mixer: the decomposition is built
 // once (a hand-made model of the right shape: A m × a, s a × N — its values do not change the
 // cost), then each iteration changes one parameter and calls update(), which rebuilds the plans
-// and recomputes A · Δs on the edited columns and the integrated tail.
+// and adds the change of the edited columns (through the data where it is the same on every
+// component, A · Δ on the rest) and the integrated tail.
 //
 // Reference case (METHOD.md speed goal): 65×65 flag (4225 vertices), two 600-frame motions,
 // 40 components, a 200-frame edited range. Arguments: {grid side, edited range length}.
@@ -79,6 +80,9 @@ void run(benchmark::State& state, synth::SelectionMode mode, bool change_p,
   }
   state.counters["vertices"] = side * side;
   state.counters["range"] = static_cast<double>(range);
+  // What the last update computed: components of A in the product, data/residual columns read.
+  state.counters["product_a"] = static_cast<double>(mixer.last_cost().product_components);
+  state.counters["reads"] = static_cast<double>(mixer.last_cost().column_reads);
 }
 
 void BM_MixerAlpha(benchmark::State& s) { run(s, synth::SelectionMode::All, false); }
@@ -129,8 +133,14 @@ BENCHMARK(BM_MixerAlphaResidualKept)
     ->Args({65, 200})
     ->Args({65, 400})
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_MixerThresholdPerFrame)->Args({65, 200})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_MixerThresholdPerInterval)->Args({65, 200})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MixerThresholdPerFrame)
+    ->Args({65, 200})
+    ->Args({65, 400})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MixerThresholdPerInterval)
+    ->Args({65, 200})
+    ->Args({65, 400})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SynthesizeOneShot)->Args({65, 200})->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -64,6 +64,7 @@ nlohmann::json report_json(const IcaArgs& args, const ica::IcaModel& model, Inde
                     {"iterations", run.iterations},
                     {"final_change", run.final_change},
                     {"converged", run.converged},
+                    {"cycle", run.cycle},
                     {"total_negentropy", run.total_negentropy},
                     {"amari_to_kept", run.amari_to_kept},
                     {"reproduced_components", run.reproduced},

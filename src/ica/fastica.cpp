@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <type_traits>
 
 #include "clothmix/core/error.hpp"
 #include "clothmix/core/rng.hpp"
@@ -104,6 +105,19 @@ struct Contrast {
     }
   }
 
+  /// As apply() for double U, with g evaluated in float (the exponential is the cost: four floats
+  /// per SIMD operation instead of two doubles) and everything else — g'(U)'s row sums, the
+  /// product with z — in double. LogCosh only; the other contrasts evaluate in double.
+  void apply_float_g(const Eigen::MatrixXd& u, Eigen::MatrixXd& gu, Eigen::VectorXd& dg) const {
+    if (fun != Nonlinearity::LogCosh) {
+      apply(u, gu, dg);
+      return;
+    }
+    const float two(2), al(static_cast<float>(alpha));
+    gu = (1.0f - two / ((two * al * u.cast<float>().array()).exp() + 1.0f)).matrix().cast<double>();
+    dg = (alpha * (1.0 - gu.array().square())).matrix().rowwise().sum() * (1.0 / double(u.cols()));
+  }
+
   /// E G(ν) (p = 1) or E G(ν)² (p = 2) for ν ~ N(0, 1), by composite Simpson quadrature on
   /// [−12, 12].
   double gaussian_moment(int p) const {
@@ -168,23 +182,49 @@ template <typename M>
 void iterate_parallel(const M& z, const M& zt, RunResult& r, const Contrast& c, const IcaOptions& o,
                       int restart, int until) {
   const double inv_n = 1.0 / double(z.cols());
-  Eigen::MatrixXd w = std::move(r.w);
+  Eigen::MatrixXd w = std::move(r.w), w_prev;  // w_prev: two iterations back
   M u, gu;
   Eigen::VectorXd dg;
-  for (int it = r.run.iterations + 1; it <= until && !r.run.converged; ++it) {
+  // The two-cycle stop (docs/ica.md, "Two-cycle stop") only applies to runs going to max_iter,
+  // never to the screening (whose bits a continued start must reproduce).
+  const bool cycle_stop = o.stop_on_cycle && until == o.max_iter;
+  const int first = r.run.iterations + 1;
+  for (int it = first; it <= until && !r.run.converged; ++it) {
     u.noalias() = w.cast<typename M::Scalar>() * z;
-    c.apply(u, gu, dg);
+    if constexpr (std::is_same_v<typename M::Scalar, double>) {
+      if (o.float_contrast)
+        c.apply_float_g(u, gu, dg);
+      else
+        c.apply(u, gu, dg);
+    } else {
+      c.apply(u, gu, dg);
+    }
     Eigen::MatrixXd w1 =
         times_transposed(gu, zt).template cast<double>() * inv_n - dg.asDiagonal() * w;
     w1 = sym_decorrelation(w1);
     // As scikit-learn: max_i |1 − |⟨w1_i, w_i⟩||, kept per row to name rotating components.
     r.change = ((w1.cwiseProduct(w)).rowwise().sum().cwiseAbs().array() - 1.0).abs().matrix();
     const double change = r.change.maxCoeff();
-    w = std::move(w1);
     r.run.iterations = it;
     r.run.final_change = change;
     if (it % 10 == 0) cancel_check(o.progress, restart, o.restarts, it, o.max_iter, change);
-    if (change < o.tol) r.run.converged = true;
+    if (change < o.tol) {
+      r.run.converged = true;
+    } else if (cycle_stop && it >= first + 1) {
+      // Two-cycle: W_it equals W_{it−2} to within cycle_tol (the change measure) while it still
+      // differs from W_{it−1} by ≥ tol: the iteration alternates between two states (a near-flat
+      // pair flipping back and forth) and only drifts slowly from there. Stop on a state of
+      // max_iter's parity; the run stays "not converged".
+      const double back =
+          ((w1.cwiseProduct(w_prev)).rowwise().sum().cwiseAbs().array() - 1.0).abs().maxCoeff();
+      if (back < o.cycle_tol && (o.max_iter - it) % 2 == 0) {
+        w = std::move(w1);
+        r.run.cycle = true;
+        break;
+      }
+    }
+    w_prev = std::move(w);
+    w = std::move(w1);
   }
   r.w = std::move(w);
   r.iters.assign(static_cast<std::size_t>(r.w.rows()), r.run.iterations);
@@ -363,6 +403,7 @@ void refine_pairs(const Eigen::MatrixXd& z, RunResult& r, const Contrast& c, dou
     r.w = std::move(p.w);
     r.change = std::move(p.change);
     r.run.converged = p.run.converged;
+    r.run.cycle = p.run.cycle;
     r.run.final_change = p.run.final_change;
     active = std::move(changed);
   }
@@ -714,11 +755,14 @@ std::vector<std::string> trust_warnings(const IcaReport& r) {
                   "that are near-Gaussian and cannot be separated from each other (their "
                   "mixing is arbitrary); the settled ones are usable",
                   median);
-    out.push_back(
-        fmt::format("FastICA did not converge: after {} iterations the change is {:.2e}; {} of {} "
-                    "components keep rotating — component (negentropy): {}; {}",
-                    r.iterations, r.final_change, r.unconverged_components.size(), r.components,
-                    list(r.unconverged_components, r.negentropy, "{:.2e}"), settled_note));
+    const bool cycle =
+        std::size_t(r.kept_restart) < r.runs.size() && r.runs[std::size_t(r.kept_restart)].cycle;
+    out.push_back(fmt::format(
+        "FastICA did not converge: after {} iterations{} the change is {:.2e}; {} of {} "
+        "components keep rotating — component (negentropy): {}; {}",
+        r.iterations, cycle ? " (stopped early: the iteration alternates between two states)" : "",
+        r.final_change, r.unconverged_components.size(), r.components,
+        list(r.unconverged_components, r.negentropy, "{:.2e}"), settled_note));
   }
   if (r.restarts_disagree) {
     out.push_back(fmt::format(

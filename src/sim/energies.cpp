@@ -34,7 +34,8 @@ ElementResult<D> from_conditions(const Conditions<M, D>& cond, double k) {
   ElementResult<D> r;
   r.energy = 0.5 * k * cond.c.squaredNorm();
   r.gradient = k * cond.dc.transpose() * cond.c;
-  r.hessian = k * cond.dc.transpose() * cond.dc;
+  // lazyProduct: Eigen would send the 9×2 · 2×9 product to its blocked GEMM (packing and all).
+  r.hessian = k * cond.dc.transpose().lazyProduct(cond.dc);
   return r;
 }
 

@@ -163,6 +163,192 @@ PcgResult filtered_pcg(const Eigen::SparseMatrix<double>& A, const Eigen::Vector
   return res;
 }
 
+PcgResult SgsPcg::solve(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& b,
+                        const Filter& filter, const PcgOptions& options,
+                        const Eigen::VectorXd* guess) {
+  const Index n3 = b.size();
+  CLOTHMIX_ASSERT(A.rows() == n3 && A.cols() == n3 && n3 % 3 == 0, "system shape");
+  if (!full_blocks(A)) return filtered_pcg(A, b, filter, options, guess);
+  const Index nb = n3 / 3;
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const bool filtered = !filter.s.empty() && filter.any_constrained;
+  CLOTHMIX_ASSERT(!filtered || static_cast<Index>(filter.s.size()) == nb, "filter size");
+  std::vector<char> cons(static_cast<std::size_t>(nb), 0);
+  std::vector<Index> constrained;
+  if (filtered)
+    for (Index i = 0; i < nb; ++i)
+      if (filter.s[static_cast<std::size_t>(i)] != Mat3::Identity()) {
+        cons[static_cast<std::size_t>(i)] = 1;
+        constrained.push_back(i);
+      }
+  const auto apply_filter = [&](Eigen::VectorXd& x) {
+    for (Index i : constrained)
+      x.segment<3>(3 * i) = (filter.s[static_cast<std::size_t>(i)] * x.segment<3>(3 * i)).eval();
+  };
+  // Ã = S A S + (I − S), packed for the two sweeps: the transposed strictly lower blocks of every
+  // block column (= the blocks of block row j left of the diagonal) in forward order, the upper
+  // ones in backward order, 9 contiguous values each; its diagonal blocks and their inverses.
+  lower_.clear();
+  upper_.clear();
+  lower_rows_.clear();
+  upper_rows_.clear();
+  lower_start_.assign(static_cast<std::size_t>(nb) + 1, 0);
+  upper_start_.assign(static_cast<std::size_t>(nb) + 1, 0);
+  d_.resize(static_cast<std::size_t>(nb));
+  dinv_.resize(static_cast<std::size_t>(nb));
+  const double* av = A.valuePtr();
+  const auto block_at = [&](Index j, int k, Index i) {
+    const int b0 = outer[3 * j], len = outer[3 * j + 1] - b0;
+    Mat3 blk;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) blk(r, c) = av[b0 + c * len + k + r];
+    if (cons[static_cast<std::size_t>(j)] || cons[static_cast<std::size_t>(i)]) {
+      const Mat3& si = filter.s[static_cast<std::size_t>(i)];
+      const Mat3& sj = filter.s[static_cast<std::size_t>(j)];
+      blk = (si * blk * sj).eval();
+      if (i == j) blk += Mat3::Identity() - si;
+    }
+    return blk;
+  };
+  const auto push = [](std::vector<double>& dst, const Mat3& blk) {
+    // Column-major: value 3c + r is Ã_ij(r, c), so output c of Ã_ijᵀ t_i reads 3 contiguous values.
+    dst.insert(dst.end(), blk.data(), blk.data() + 9);
+  };
+  for (Index j = 0; j < nb; ++j) {
+    const int b0 = outer[3 * j], len = outer[3 * j + 1] - b0;
+    for (int k = 0; k < len; k += 3) {
+      const Index i = inner[b0 + k] / 3;
+      if (i > j) break;
+      const Mat3 blk = block_at(j, k, i);
+      if (i == j) {
+        const Mat3 dj = 0.5 * (blk + blk.transpose());
+        d_[static_cast<std::size_t>(j)] = dj;
+        dinv_[static_cast<std::size_t>(j)] =
+            dj.determinant() > 0 ? Mat3(dj.inverse()) : Mat3::Identity();
+      } else {
+        push(lower_, blk);
+        lower_rows_.push_back(static_cast<int>(3 * i));
+      }
+    }
+    lower_start_[static_cast<std::size_t>(j) + 1] = static_cast<int>(lower_rows_.size());
+  }
+  for (Index jj = 0; jj < nb; ++jj) {
+    const Index j = nb - 1 - jj;
+    const int b0 = outer[3 * j], len = outer[3 * j + 1] - b0;
+    for (int k = 0; k < len; k += 3) {
+      const Index i = inner[b0 + k] / 3;
+      if (i <= j) continue;
+      push(upper_, block_at(j, k, i));
+      upper_rows_.push_back(static_cast<int>(3 * i));
+    }
+    upper_start_[static_cast<std::size_t>(jj) + 1] = static_cast<int>(upper_rows_.size());
+  }
+  const auto gather = [](const double* blk, const int* rows, int n, const double* t,
+                         double acc[3]) {
+    for (int k = 0; k < n; ++k, blk += 9) {
+      const double* ti = t + rows[k];
+      acc[0] -= blk[0] * ti[0] + blk[1] * ti[1] + blk[2] * ti[2];
+      acc[1] -= blk[3] * ti[0] + blk[4] * ti[1] + blk[5] * ti[2];
+      acc[2] -= blk[6] * ti[0] + blk[7] * ti[1] + blk[8] * ti[2];
+    }
+  };
+  const auto finish = [&](Index j, const double acc[3], double* out) {
+    const Mat3& m = dinv_[static_cast<std::size_t>(j)];
+    for (int r = 0; r < 3; ++r)
+      out[3 * j + r] = m(r, 0) * acc[0] + m(r, 1) * acc[1] + m(r, 2) * acc[2];
+  };
+  // out = (D̃ + L̃)⁻¹ in (forward).
+  const auto forward = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
+    out.resize(n3);
+    const double* ip = in.data();
+    double* op = out.data();
+    const double* blk = lower_.data();
+    const int* rows = lower_rows_.data();
+    for (Index j = 0; j < nb; ++j) {
+      const int n =
+          lower_start_[static_cast<std::size_t>(j) + 1] - lower_start_[static_cast<std::size_t>(j)];
+      double acc[3] = {ip[3 * j], ip[3 * j + 1], ip[3 * j + 2]};
+      gather(blk, rows, n, op, acc);
+      blk += 9 * n;
+      rows += n;
+      finish(j, acc, op);
+    }
+  };
+  // out = (D̃ + L̃ᵀ)⁻¹ in (backward).
+  const auto backward = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
+    out.resize(n3);
+    const double* ip = in.data();
+    double* op = out.data();
+    const double* blk = upper_.data();
+    const int* rows = upper_rows_.data();
+    for (Index jj = 0; jj < nb; ++jj) {
+      const Index j = nb - 1 - jj;
+      const int n = upper_start_[static_cast<std::size_t>(jj) + 1] -
+                    upper_start_[static_cast<std::size_t>(jj)];
+      double acc[3] = {ip[3 * j], ip[3 * j + 1], ip[3 * j + 2]};
+      gather(blk, rows, n, op, acc);
+      blk += 9 * n;
+      rows += n;
+      finish(j, acc, op);
+    }
+  };
+  // out = D̃ in.
+  const auto diag_mul = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
+    out.resize(n3);
+    for (Index j = 0; j < nb; ++j)
+      out.segment<3>(3 * j) = d_[static_cast<std::size_t>(j)] * in.segment<3>(3 * j);
+  };
+
+  PcgResult res;
+  res.x = filter.z.size() == n3 ? filter.z : Eigen::VectorXd::Zero(n3);
+  y_.setZero(n3);
+  if (guess && guess->size() == n3) {
+    y_ = *guess;
+    apply_filter(y_);
+    res.x += y_;
+  }
+  // δ0 = (Sb)ᵀ M⁻¹ (Sb) = ‖(D̃ + L̃)⁻¹ S b‖²_D̃.
+  u_ = b;
+  apply_filter(u_);
+  forward(u_, rh_);
+  diag_mul(rh_, s_);
+  const double delta0 = rh_.dot(s_);
+  // r = S (b − A x0); r̂ = (D̃ + L̃)⁻¹ r.
+  block_multiply(A, res.x, r_);
+  r_ = b - r_;
+  apply_filter(r_);
+  forward(r_, rh_);
+  diag_mul(rh_, c_);
+  double delta_new = rh_.dot(c_);
+  const double tol2 = options.tolerance * options.tolerance * delta0;
+  int it = 0;
+  while (delta_new > tol2 && it < options.max_iterations) {
+    // q = (D̃ + L̃)⁻¹ Ã (D̃ + L̃ᵀ)⁻¹ c = t + (D̃ + L̃)⁻¹ (c − D̃ t), t = (D̃ + L̃ᵀ)⁻¹ c.
+    backward(c_, t_);
+    diag_mul(t_, u_);
+    u_ = c_ - u_;
+    forward(u_, q_);
+    q_ += t_;
+    const double cq = c_.dot(q_);
+    if (!(cq > 0)) break;
+    const double alpha = delta_new / cq;
+    y_.noalias() += alpha * t_;
+    rh_.noalias() -= alpha * q_;
+    diag_mul(rh_, s_);
+    const double delta_old = delta_new;
+    delta_new = rh_.dot(s_);
+    c_ = s_ + (delta_new / delta_old) * c_;
+    ++it;
+  }
+  apply_filter(y_);
+  res.x = (filter.z.size() == n3 ? filter.z : Eigen::VectorXd::Zero(n3)) + y_;
+  res.report.iterations = it;
+  res.report.converged = delta_new <= tol2 && std::isfinite(delta_new);
+  res.report.relative_residual = delta0 > 0 ? std::sqrt(std::max(0.0, delta_new) / delta0) : 0.0;
+  return res;
+}
+
 }  // namespace clothmix::sim
 
 // ---------------------------------------------------------------------------------------------

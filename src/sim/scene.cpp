@@ -156,9 +156,10 @@ void validate(const Scene& s) {
   if (s.initial_velocity.cols() != 0 && s.initial_velocity.cols() != s.mesh.vertex_count())
     fail("cloth.velocity", "initial velocity count differs from the vertex count",
          "one per vertex");
-  if (!(s.solver.cg_tolerance > 0) || s.solver.cg_max_iterations < 1 || s.solver.max_halvings < 0 ||
-      !(s.solver.thickness >= 0) || !(s.solver.max_speed > 0))
-    fail("solver", "invalid solver settings", "positive tolerance, iterations, speed");
+  if (!(s.solver.cg_tolerance >= 0) || s.solver.cg_max_iterations < 1 ||
+      s.solver.max_halvings < 0 || !(s.solver.thickness >= 0) || !(s.solver.max_speed > 0))
+    fail("solver", "invalid solver settings",
+         "tolerance ≥ 0 (0 = automatic), positive iterations and speed");
   if (s.solver.self_collision && (!(s.solver.self_thickness > 0) ||
                                   !(s.solver.self_friction >= 0) || s.solver.self_sweeps < 1))
     fail("solver.self_thickness", "invalid self-collision settings",
@@ -465,8 +466,9 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     const char* pc_default = so.preconditioner == PreconditionerType::Auto        ? "auto"
                              : so.preconditioner == PreconditionerType::Multigrid ? "multigrid"
                              : so.preconditioner == PreconditionerType::Cholesky  ? "cholesky"
-                             : so.preconditioner == PreconditionerType::IncompleteCholesky
-                                 ? "ichol"
+                             : so.preconditioner == PreconditionerType::IncompleteCholesky ? "ichol"
+                             : so.preconditioner == PreconditionerType::SymmetricGaussSeidel
+                                 ? "sgs"
                                  : "jacobi";
     const std::string pc = sr.string_or("preconditioner", pc_default);
     if (pc == "auto") {
@@ -479,10 +481,12 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
       so.preconditioner = PreconditionerType::IncompleteCholesky;
     } else if (pc == "jacobi") {
       so.preconditioner = PreconditionerType::BlockJacobi;
+    } else if (pc == "sgs") {
+      so.preconditioner = PreconditionerType::SymmetricGaussSeidel;
     } else {
       sr.fail("preconditioner", sr.find("preconditioner"),
               fmt::format("unknown preconditioner '{}'", pc),
-              "\"auto\", \"multigrid\", \"cholesky\", \"jacobi\" or \"ichol\"");
+              "\"auto\", \"multigrid\", \"cholesky\", \"jacobi\", \"sgs\" or \"ichol\"");
     }
     so.refactor_interval =
         static_cast<int>(sr.integer_or("refactor_interval", so.refactor_interval, 0, 100000));

@@ -1,6 +1,7 @@
 #include "clothmix/sim/self_collision.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -29,9 +30,12 @@ struct Box {
   bool finite() const { return lo.allFinite() && hi.allFinite(); }
 };
 
-// A uniform grid of cells stored as sorted (cell key, id) pairs: deterministic (no iteration over
-// a hash table) and allocation-light. Keys wrap around every 2^21 cells per axis; a wrapped
-// collision only adds candidates, which the exact box test removes.
+// A uniform grid of cells. When the occupied block of cells is small (the usual case: a sheet a
+// few metres across), the ids are bucketed per cell by a counting sort over the dense block;
+// otherwise they are stored as sorted (cell key, id) pairs, the keys wrapping around every 2^21
+// cells per axis (a wrapped collision only adds candidates, which the exact box test removes).
+// Either way the ids of a cell come in the order they were added: deterministic, no iteration
+// over a hash table.
 class CellHash {
  public:
   explicit CellHash(double cell) : inv_(1.0 / cell) {}
@@ -40,21 +44,76 @@ class CellHash {
     const auto [lo, hi] = range(b);
     for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
       for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
-        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) entries_.emplace_back(key(i, j, k), id);
+        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
+          cells_.push_back({{i, j, k}});
+          ids_.push_back(id);
+        }
+    for (std::size_t a = 0; a < 3; ++a) {
+      gmin_[a] = std::min(gmin_[a], lo[a]);
+      gmax_[a] = std::max(gmax_[a], hi[a]);
+    }
   }
-  void finish() { std::sort(entries_.begin(), entries_.end()); }
+  void finish() {
+    const std::size_t n = ids_.size();
+    if (n == 0) return;
+    std::int64_t total = 1;
+    for (std::size_t a = 0; a < 3; ++a) {
+      dim_[a] = gmax_[a] - gmin_[a] + 1;
+      total = dim_[a] > 0 && total <= (std::int64_t{1} << 40) / dim_[a] ? total * dim_[a]
+                                                                        : std::int64_t{1} << 40;
+    }
+    dense_ =
+        total <= std::max<std::int64_t>(std::int64_t{1} << 20, 8 * static_cast<std::int64_t>(n));
+    if (dense_) {
+      start_.assign(static_cast<std::size_t>(total) + 1, 0);
+      for (const auto& c : cells_) ++start_[static_cast<std::size_t>(dense(c)) + 1];
+      for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+      std::vector<int> fill(start_.begin(), start_.end() - 1);
+      sorted_.resize(n);
+      for (std::size_t e = 0; e < n; ++e)
+        sorted_[static_cast<std::size_t>(fill[static_cast<std::size_t>(dense(cells_[e]))]++)] =
+            ids_[e];
+      return;
+    }
+    std::vector<std::pair<std::int64_t, int>> entries(n);
+    for (std::size_t e = 0; e < n; ++e)
+      entries[e] = {key(cells_[e][0], cells_[e][1], cells_[e][2]), ids_[e]};
+    std::sort(entries.begin(), entries.end());
+    sorted_.resize(n);
+    for (std::size_t e = 0; e < n; ++e) {
+      sorted_[e] = entries[e].second;
+      if (e == 0 || entries[e].first != entries[e - 1].first) {
+        keys_.push_back(entries[e].first);
+        start_.push_back(static_cast<int>(e));
+      }
+    }
+    start_.push_back(static_cast<int>(n));
+  }
 
   /// Calls f(id) for every id stored in a cell that b overlaps (ids may repeat).
   template <class F>
   void visit(const Box& b, F&& f) const {
-    const auto [lo, hi] = range(b);
+    if (ids_.empty()) return;
+    auto [lo, hi] = range(b);
+    if (dense_) {
+      for (std::size_t a = 0; a < 3; ++a) {
+        lo[a] = std::max(lo[a], gmin_[a]);
+        hi[a] = std::min(hi[a], gmax_[a]);
+      }
+    }
     for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
       for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
         for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
-          const std::int64_t kk = key(i, j, k);
-          auto it = std::lower_bound(entries_.begin(), entries_.end(),
-                                     std::pair<std::int64_t, int>(kk, -1));
-          for (; it != entries_.end() && it->first == kk; ++it) f(it->second);
+          std::size_t c;
+          if (dense_) {
+            c = static_cast<std::size_t>(dense({{i, j, k}}));
+          } else {
+            const std::int64_t kk = key(i, j, k);
+            const auto it = std::lower_bound(keys_.begin(), keys_.end(), kk);
+            if (it == keys_.end() || *it != kk) continue;
+            c = static_cast<std::size_t>(it - keys_.begin());
+          }
+          for (int e = start_[c]; e < start_[c + 1]; ++e) f(sorted_[static_cast<std::size_t>(e)]);
         }
   }
 
@@ -72,8 +131,21 @@ class CellHash {
     constexpr std::int64_t m = (std::int64_t{1} << 21) - 1;
     return ((i & m) << 42) | ((j & m) << 21) | (k & m);
   }
+  std::int64_t dense(const Cell& c) const {
+    return ((c[0] - gmin_[0]) * dim_[1] + (c[1] - gmin_[1])) * dim_[2] + (c[2] - gmin_[2]);
+  }
   double inv_;
-  std::vector<std::pair<std::int64_t, int>> entries_;
+  std::vector<Cell> cells_;  // cell of each added (cell, id) entry
+  std::vector<int> ids_;
+  Cell gmin_{{std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max(),
+              std::numeric_limits<std::int64_t>::max()}};
+  Cell gmax_{{std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::min(),
+              std::numeric_limits<std::int64_t>::min()}};
+  Cell dim_{{0, 0, 0}};
+  bool dense_ = false;
+  std::vector<int> sorted_;         // ids grouped by cell
+  std::vector<std::int64_t> keys_;  // sparse form: distinct keys, ascending
+  std::vector<int> start_;          // ids of cell c: sorted_[start_[c] .. start_[c + 1])
 };
 
 bool incident(const Triangles& F, Index t, Index i) {
@@ -108,6 +180,7 @@ std::vector<std::pair<int, int>> candidate_pairs(const Points& x0, const Points&
   hash.finish();
   std::vector<std::pair<int, int>> pairs;
   std::vector<int> cand;
+  std::vector<int> seen(static_cast<std::size_t>(nt), -1);  // last vertex that looked at t
   for (Index i = 0; i < n; ++i) {
     Box b;
     b.add(x0.col(i));
@@ -115,11 +188,14 @@ std::vector<std::pair<int, int>> candidate_pairs(const Points& x0, const Points&
     b.inflate(margin);
     if (!b.finite()) continue;
     cand.clear();
+    const int vi = static_cast<int>(i);
     hash.visit(b, [&](int t) {
+      int& last = seen[static_cast<std::size_t>(t)];
+      if (last == vi) return;
+      last = vi;
       if (!incident(F, t, i) && b.overlaps(tri_box[static_cast<std::size_t>(t)])) cand.push_back(t);
     });
     std::sort(cand.begin(), cand.end());
-    cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
     for (int t : cand) pairs.emplace_back(static_cast<int>(i), t);
   }
   return pairs;
@@ -334,12 +410,31 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
     return true;
   };
 
+  // Whether a pair is corrected depends only on the start and current positions of its four
+  // vertices, so after the first sweep a pair is looked at again only when one of them moved since
+  // its last look (same result bit for bit as visiting every pair in every sweep). `stamp` counts
+  // corrections; a vertex keeps the count of the last correction that moved it (a correction may
+  // move all four vertices, and the collider push-outs move only those), a pair the count at its
+  // last look.
+  std::vector<std::int64_t> moved_at(static_cast<std::size_t>(x1.cols()), 0);
+  std::vector<std::int64_t> looked_at(pairs.size(), 0);
+  std::int64_t stamp = 0;
   for (int s = 0; s < sweeps_; ++s) {
     int count = 0;
     for (std::size_t p = 0; p < pairs.size(); ++p) {
-      if (correct(pairs[p].first, pairs[p].second)) {
+      const int i = pairs[p].first, t = pairs[p].second;
+      const auto mi = static_cast<std::size_t>(i);
+      const auto m0 = static_cast<std::size_t>(F_(0, t)), m1 = static_cast<std::size_t>(F_(1, t)),
+                 m2 = static_cast<std::size_t>(F_(2, t));
+      if (s > 0 &&
+          std::max({moved_at[mi], moved_at[m0], moved_at[m1], moved_at[m2]}) <= looked_at[p])
+        continue;
+      looked_at[p] = stamp;
+      if (correct(i, t)) {
         ++count;
         hit[p] = 1;
+        ++stamp;
+        moved_at[mi] = moved_at[m0] = moved_at[m1] = moved_at[m2] = stamp;
       }
     }
     ++st.sweeps;

@@ -78,9 +78,11 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                                        ? "filtered PCG, sparse-Cholesky preconditioner"
                                    : pc == PreconditionerType::IncompleteCholesky
                                        ? "filtered PCG, incomplete-Cholesky preconditioner"
+                                   : pc == PreconditionerType::SymmetricGaussSeidel
+                                       ? "filtered PCG, 3x3 block symmetric Gauss-Seidel"
                                        : "filtered PCG, 3x3 block-Jacobi"},
                  {"refactor_interval", s.refactor_interval},
-                 {"cg_tolerance", s.cg_tolerance},
+                 {"cg_tolerance", resolve_cg_tolerance(s.cg_tolerance, pc)},
                  {"cg_max_iterations", s.cg_max_iterations},
                  {"max_halvings", s.max_halvings},
                  {"thickness", s.thickness},

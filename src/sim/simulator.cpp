@@ -129,7 +129,10 @@ FrameStats ClothSimulator::step() {
     auto r = s.system.step(s.x, s.v, s.t, h, s.state, s.accel.size() ? &guess : nullptr);
     st.cg_iterations += r.cg_iterations;
     const bool fatal = !r.finite || r.too_fast;
-    const int self_pairs = s.resolve_self(x0, r, h).pairs;
+    // A step the system already rejects is redone whatever the pass does (its result is
+    // discarded): the pass runs only on a step that can be kept.
+    const bool keepable = r.acceptable || (depth >= max_depth && !fatal && r.cg_converged);
+    const int self_pairs = keepable ? s.resolve_self(x0, r, h).pairs : 0;
     if (r.acceptable) {
       s.accel = r.dv / h;
       st.self_collision_pairs += self_pairs;

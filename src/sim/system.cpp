@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 
@@ -73,6 +75,23 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
     const int a = topo_.edges(0, e), b = topo_.edges(1, e);
     rest_lengths_(e) = uv ? (m.uv.col(a) - m.uv.col(b)).norm() : (m.V.col(a) - m.V.col(b)).norm();
     if (!(rest_lengths_(e) > 0)) rest_lengths_(e) = 1e-9;
+  }
+
+  // Edges around each vertex (ascending), for the strain limiter's worklist.
+  vertex_edge_start_.assign(static_cast<std::size_t>(n_) + 1, 0);
+  for (Index e = 0; e < ne; ++e)
+    for (int k = 0; k < 2; ++k)
+      ++vertex_edge_start_[static_cast<std::size_t>(topo_.edges(k, e)) + 1];
+  for (Index i = 0; i < n_; ++i)
+    vertex_edge_start_[static_cast<std::size_t>(i) + 1] +=
+        vertex_edge_start_[static_cast<std::size_t>(i)];
+  vertex_edges_.resize(static_cast<std::size_t>(2 * ne));
+  {
+    std::vector<int> fill(vertex_edge_start_.begin(), vertex_edge_start_.end() - 1);
+    for (Index e = 0; e < ne; ++e)
+      for (int k = 0; k < 2; ++k)
+        vertex_edges_[static_cast<std::size_t>(
+            fill[static_cast<std::size_t>(topo_.edges(k, e))]++)] = static_cast<int>(e);
   }
 
   // Bending rest data.
@@ -277,7 +296,7 @@ void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double
       D -= wr.dforce_dv;
     }
     Al = h2 * K + h * D;
-    const Vec9 bl = h * fl - h2 * (K * vl);
+    const Vec9 bl = h * fl - h2 * K.lazyProduct(vl);
     for (int a = 0; a < 3; ++a) {
       b.segment<3>(3 * idx[a]) += bl.segment<3>(3 * a);
       f.segment<3>(3 * idx[a]) += fl.segment<3>(3 * a);
@@ -412,12 +431,12 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   std::vector<Vec3> contact_normal;
   const Filter flt = constraints(x, v, t, h, state, &contact_of, &contact_normal);
   PcgOptions po;
-  po.tolerance = scene_.solver.cg_tolerance;
+  po.tolerance = resolve_cg_tolerance(scene_.solver.cg_tolerance, scene_.solver.preconditioner);
   po.max_iterations = scene_.solver.cg_max_iterations;
   Preconditioner pre;
   const auto kind = scene_.solver.preconditioner;
   bool rebuilt = false;
-  if (kind != PreconditionerType::BlockJacobi) {
+  if (kind != PreconditionerType::BlockJacobi && kind != PreconditionerType::SymmetricGaussSeidel) {
     rebuilt = refresh_preconditioner(A, flt, h);
     if (chol_valid_ && kind == PreconditionerType::Multigrid) {
       pre = [this](const Eigen::VectorXd& r, Eigen::VectorXd& z) { multigrid_.apply(r, z); };
@@ -427,7 +446,9 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
       pre = [this](const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = chol_.solve(r); };
     }
   }
-  auto sol = filtered_pcg(A, b, flt, po, guess, pre);
+  auto sol = kind == PreconditionerType::SymmetricGaussSeidel
+                 ? sgs_.solve(A, b, flt, po, guess)
+                 : filtered_pcg(A, b, flt, po, guess, pre);
   out.cg_iterations = sol.report.iterations;
   // Constraint impulses A Δv − b (N·s) on the constrained components: contact force and friction.
   Eigen::VectorXd impulse = A * sol.x - b;
@@ -627,35 +648,71 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps,
   // limiter make corrections of a few 1e-5 in strain and cost as much as the first, while an
   // impact or a frustrated drape needs more sweeps than a fixed small cap allows. With cotton's
   // s = 0.8 % the limiter leaves the edges within about 1.0 % when it converges.
+  //
+  // Worklist form of the Gauss–Seidel sweeps, with the same result bit for bit: an edge whose two
+  // vertices did not move since it was last looked at is still where that look left it — inside
+  // the band (a corrected edge moved its own vertices, so it is looked at again) — so a sweep only
+  // visits, in edge order, the edges next to a vertex moved since their last visit. Sweep 0 visits
+  // every edge. A move by edge e queues the later edges of its vertices for this sweep and the
+  // earlier ones (and e) for the next.
   constexpr double kSlack = 0.25;
   int first = 0;
   const Index ne = topo_.edges.cols();
+  const std::size_t words = (static_cast<std::size_t>(ne) + 63) / 64;
+  auto& cur = limiter_now_;
+  auto& next = limiter_next_;
+  cur.assign(words, ~std::uint64_t{0});
+  if (ne % 64 != 0) cur[words - 1] = (std::uint64_t{1} << (ne % 64)) - 1;
+  next.assign(words, 0);
+  const int* ex = topo_.edges.data();
+  // Inverse masses, 0 for the vertices that do not move (pinned, held).
+  auto& inv = limiter_inv_mass_;
+  inv.resize(static_cast<std::size_t>(n_));
+  for (Index i = 0; i < n_; ++i) {
+    const bool fixed =
+        pinned_[static_cast<std::size_t>(i)] >= 0 || (held && (*held)[static_cast<std::size_t>(i)]);
+    inv[static_cast<std::size_t>(i)] = fixed ? 0.0 : 1.0 / mass_(i);
+  }
+  const auto queue_around = [&](int vtx, int e) {
+    for (int k = vertex_edge_start_[static_cast<std::size_t>(vtx)];
+         k < vertex_edge_start_[static_cast<std::size_t>(vtx) + 1]; ++k) {
+      const int f = vertex_edges_[static_cast<std::size_t>(k)];
+      auto& set = f > e ? cur : next;
+      set[static_cast<std::size_t>(f) >> 6] |= std::uint64_t{1} << (f & 63);
+    }
+  };
   for (int s = 0; s < sweeps; ++s) {
     int count = 0;
     int large = 0;
-    for (Index e = 0; e < ne; ++e) {
-      const int a = topo_.edges(0, e), b = topo_.edges(1, e);
-      const Vec3 d = x.col(b) - x.col(a);
-      const double l = d.norm();
-      const double lmax = (1 + limit) * rest_lengths_(e);
-      const double lmin = (1 - limit) * rest_lengths_(e);
-      if (l <= lmax && l >= lmin) continue;
-      const double target = l > lmax ? lmax : lmin;
-      const auto fixed = [&](int i) {
-        return pinned_[static_cast<std::size_t>(i)] >= 0 ||
-               (held && (*held)[static_cast<std::size_t>(i)]);
-      };
-      const double wa = fixed(a) ? 0.0 : 1.0 / mass_(a);
-      const double wb = fixed(b) ? 0.0 : 1.0 / mass_(b);
-      if (wa + wb == 0) continue;
-      const Vec3 corr = ((l - target) / (std::max(l, 1e-300) * (wa + wb))) * d;
-      x.col(a) += wa * corr;
-      x.col(b) -= wb * corr;
-      ++count;
-      if (std::abs(l - target) > kSlack * limit * rest_lengths_(e)) ++large;
+    for (std::size_t w = 0; w < words; ++w) {
+      while (cur[w] != 0) {
+        const int bit = std::countr_zero(cur[w]);
+        cur[w] &= cur[w] - 1;
+        const int e = static_cast<int>(64 * w) + bit;
+        const int a = ex[2 * e], b = ex[2 * e + 1];
+        const Vec3 d = x.col(b) - x.col(a);
+        const double l = d.norm();
+        const double l0 = rest_lengths_(e);
+        const double lmax = (1 + limit) * l0;
+        const double lmin = (1 - limit) * l0;
+        if (l <= lmax && l >= lmin) continue;
+        const double target = l > lmax ? lmax : lmin;
+        const double wa = inv[static_cast<std::size_t>(a)];
+        const double wb = inv[static_cast<std::size_t>(b)];
+        if (wa + wb == 0) continue;
+        const Vec3 corr = ((l - target) / (std::max(l, 1e-300) * (wa + wb))) * d;
+        x.col(a) += wa * corr;
+        x.col(b) -= wb * corr;
+        if (wa != 0) queue_around(a, e);
+        if (wb != 0) queue_around(b, e);
+        ++count;
+        if (std::abs(l - target) > kSlack * limit * l0) ++large;
+      }
     }
     if (s == 0) first = count;
     if (large == 0) break;
+    std::swap(cur, next);
+    std::fill(next.begin(), next.end(), 0);
   }
   return first;
 }

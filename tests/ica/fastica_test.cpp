@@ -596,5 +596,55 @@ TEST(Screen, DefaultRecoversAPoorMultiComponentOptimumOfASingleStart) {
   }
 }
 
+// Two-cycle stop (docs/ica.md): a run whose near-flat pair flips back and forth between two
+// states stops when W repeats W two iterations back (cycle_tol) instead of iterating to max_iter;
+// it is still reported as not converged, names the same rotating components, and leaves every
+// settled component where max_iter leaves it.
+TEST(Cycle, StopsATwoCycleEarlyAndStillReportsItUnconverged) {
+  // 30 sources seen through 300 noisy mixtures, whitened: seed 1 ends in a two-cycle (at
+  // iteration 132 with the defaults), the others converge.
+  const Eigen::MatrixXd x =
+      testing::random_mixing(300, 30, 102) * testing::hard_sources(30, 1200, 2) +
+      testing::gaussian(300, 1200, 0.01, 202);
+  WhitenOptions wo;
+  wo.components = 30;
+  const Eigen::MatrixXd z = whiten(x, wo).z;
+  int cycling = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    IcaOptions o;
+    o.seed = seed;
+    o.refine = false;
+    IcaReport stop;
+    const Eigen::MatrixXd ws = fastica_rotation(z, o, stop);
+    const IcaRun& run = stop.runs[std::size_t(stop.kept_restart)];
+    if (!run.cycle) {
+      EXPECT_TRUE(stop.converged || stop.iterations == o.max_iter) << "seed " << seed;
+      continue;
+    }
+    ++cycling;
+    EXPECT_FALSE(stop.converged) << "seed " << seed;
+    EXPECT_LT(stop.iterations, o.max_iter) << "seed " << seed;
+    EXPECT_EQ((o.max_iter - stop.iterations) % 2, 0) << "seed " << seed;
+    ASSERT_FALSE(stop.unconverged_components.empty()) << "seed " << seed;
+    EXPECT_GE(stop.final_change, o.tol);
+    o.stop_on_cycle = false;
+    IcaReport full;
+    const Eigen::MatrixXd wf = fastica_rotation(z, o, full);
+    EXPECT_FALSE(full.converged) << "seed " << seed;
+    EXPECT_EQ(full.iterations, o.max_iter) << "seed " << seed;
+    EXPECT_FALSE(full.runs[0].cycle);
+    // Every component that has settled in both runs is the same (up to sign).
+    for (Index i = 0; i < ws.rows(); ++i) {
+      auto listed = [&](const IcaReport& r) {
+        return std::count(r.unconverged_components.begin(), r.unconverged_components.end(),
+                          int(i)) > 0;
+      };
+      if (listed(stop) || listed(full)) continue;
+      EXPECT_GT(std::abs(ws.row(i).dot(wf.row(i))), 0.999) << "seed " << seed << " row " << i;
+    }
+  }
+  EXPECT_GT(cycling, 0);  // the data must exercise the stop
+}
+
 }  // namespace
 }  // namespace clothmix::ica

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../../bench/ica_sources.hpp"
 #include "clothmix/core/rng.hpp"
 #include "clothmix/core/types.hpp"
 
@@ -30,64 +31,15 @@ inline Eigen::MatrixXd five_sources(Index n, std::uint64_t seed) {
   return s;
 }
 
-/// k independent smooth sources over n samples, after the benchmark's (bench/ica_bench.cpp,
-/// `independent_sources`): by i % 6 a sine of 15–55 cycles + 0.3 noise, tanh(2.5 g), g³,
-/// e^{1.2 g}, sparse bursts (g − 1.5)₊², and a weakly non-Gaussian one (g + 0.25 g² or
-/// sign(g) |g|^1.4), g = Gaussian noise through a 3-sample moving average twice; then
-/// symmetrically decorrelated, so the rows are white (s sᵀ / n = I) and the true unmixing of s
-/// is the identity. FastICA has poor optima involving several components on such data.
+/// k independent smooth sources over n samples: the benchmark's generator
+/// (bench/ica_sources.hpp `independent_sources`, shared): by i % 6 a sine of 15–55 cycles + 0.3
+/// noise, tanh(2.5 g), g³, e^{1.2 g}, sparse bursts (g − 1.5)₊², and a weakly non-Gaussian one
+/// (g + 0.25 g² or sign(g) |g|^1.4), g = Gaussian noise through a 3-sample moving average twice;
+/// then symmetrically decorrelated, so the rows are white (s sᵀ / n = I) and the true unmixing
+/// of s is the identity. FastICA has poor optima involving several components on such data.
 inline Eigen::MatrixXd hard_sources(Index k, Index n, std::uint64_t seed) {
   Rng rng(seed);
-  auto smooth = [&] {
-    Eigen::VectorXd v(n + 6);
-    for (Index j = 0; j < v.size(); ++j) v(j) = rng.normal();
-    for (int pass = 0; pass < 2; ++pass) {
-      Eigen::VectorXd w = Eigen::VectorXd::Zero(v.size());
-      for (Index j = 0; j < v.size(); ++j) {
-        const Index lo = std::max<Index>(0, j - 1), hi = std::min<Index>(v.size() - 1, j + 1);
-        w(j) = v.segment(lo, hi - lo + 1).mean();
-      }
-      v = w;
-    }
-    Eigen::VectorXd o = v.segment(3, n);
-    o.array() -= o.mean();
-    return Eigen::VectorXd(o / std::sqrt(o.squaredNorm() / double(n)));
-  };
-  Eigen::MatrixXd s(k, n);
-  for (Index i = 0; i < k; ++i) {
-    const Eigen::VectorXd g = smooth();
-    const double f = 15.0 + 40.0 * rng.uniform(), phi = 6.283 * rng.uniform();
-    const bool skewed = (i / 6) % 2 == 0;
-    for (Index j = 0; j < n; ++j) {
-      const double t = double(j) / double(n), x = g(j);
-      double v = 0;
-      switch (i % 6) {
-        case 0:
-          v = std::sin(6.283185307 * f * t + phi) + 0.3 * x;
-          break;
-        case 1:
-          v = std::tanh(2.5 * x);
-          break;
-        case 2:
-          v = x * x * x;
-          break;
-        case 3:
-          v = std::exp(1.2 * x);
-          break;
-        case 4:
-          v = x > 1.5 ? (x - 1.5) * (x - 1.5) : 0.0;
-          break;
-        default:
-          v = skewed ? x + 0.25 * x * x : (x < 0 ? -1.0 : 1.0) * std::pow(std::abs(x), 1.4);
-          break;
-      }
-      s(i, j) = v;
-    }
-    s.row(i).array() -= s.row(i).mean();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(s * s.transpose() / double(n));
-  return es.eigenvectors() * es.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() *
-         es.eigenvectors().transpose() * s;
+  return bench_sources::independent_sources(k, n, rng);
 }
 
 /// An m × k Gaussian mixing matrix.

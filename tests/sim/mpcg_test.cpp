@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 
@@ -64,30 +65,39 @@ TEST(FilteredPcg, MatchesEigenConjugateGradientWithoutConstraints) {
   EXPECT_LT((A * ours.x - b).norm() / b.norm(), 1e-8);
 }
 
+// n vertices, vertex 3 pinned (all components prescribed), vertices 10 and 20 in ground contact
+// (y only); expect_prescribed checks a solution keeps those values exactly.
+Filter pin_and_ground_contacts(int n) {
+  Filter f;
+  f.s.assign(static_cast<std::size_t>(n), Mat3::Identity());
+  f.z = Eigen::VectorXd::Zero(3 * n);
+  f.s[3].setZero();
+  f.z.segment<3>(9) = Vec3(0.25, -1.5, 3.0);
+  for (int v : {10, 20}) {
+    f.s[static_cast<std::size_t>(v)](1, 1) = 0;
+    f.z(3 * v + 1) = 0.125 * v;
+  }
+  return f;
+}
+
+void expect_prescribed(const Eigen::VectorXd& x) {
+  EXPECT_EQ(x(9), 0.25);
+  EXPECT_EQ(x(10), -1.5);
+  EXPECT_EQ(x(11), 3.0);
+  EXPECT_EQ(x(31), 1.25);
+  EXPECT_EQ(x(61), 2.5);
+}
+
 TEST(FilteredPcg, ConstrainedComponentsStayExactlyAtPrescribedValues) {
   Rng rng(22);
   const int n = 30;
   const auto A = random_spd(n, rng);
   const Eigen::VectorXd b = random_vector(3 * n, rng);
-  Filter f;
-  f.s.assign(n, Mat3::Identity());
-  f.z = Eigen::VectorXd::Zero(3 * n);
-  // Vertex 3 pinned (all components prescribed), vertices 10 and 20 in ground contact (y only).
-  f.s[3].setZero();
-  f.z.segment<3>(9) = Vec3(0.25, -1.5, 3.0);
-  for (int v : {10, 20}) {
-    f.s[v] = Mat3::Identity();
-    f.s[v](1, 1) = 0;
-    f.z(3 * v + 1) = 0.125 * v;
-  }
+  const Filter f = pin_and_ground_contacts(n);
   const Eigen::VectorXd guess = random_vector(3 * n, rng);
   const auto r = filtered_pcg(A, b, f, PcgOptions{1e-10, 1000}, &guess);
   EXPECT_TRUE(r.report.converged);
-  EXPECT_EQ(r.x(9), 0.25);
-  EXPECT_EQ(r.x(10), -1.5);
-  EXPECT_EQ(r.x(11), 3.0);
-  EXPECT_EQ(r.x(31), 1.25);
-  EXPECT_EQ(r.x(61), 2.5);
+  expect_prescribed(r.x);
 
   // Direct solve of the reduced system over the free components.
   std::vector<int> free_idx;
@@ -277,6 +287,64 @@ TEST(BlockMultigrid, FilteredSolveKeepsConstraintsExact) {
   }
   EXPECT_EQ(r.x(301), 0.75);
   EXPECT_LT((r.x - ref.x).norm() / ref.x.norm(), 1e-6);
+}
+
+TEST(SgsPcg, ConstrainedSolveMatchesTheDirectReducedSolve) {
+  Rng rng(41);
+  const int n = 30;
+  const auto A = random_spd(n, rng);
+  const Eigen::VectorXd b = random_vector(3 * n, rng);
+  Filter f = pin_and_ground_contacts(n);
+  const Vec3 nrm = Vec3(1, 2, 2) / 3.0;  // an oblique contact
+  f.s[5] = Mat3::Identity() - nrm * nrm.transpose();
+  f.z.segment<3>(15) = 0.7 * nrm;
+  const Eigen::VectorXd guess = random_vector(3 * n, rng);
+  SgsPcg sgs;
+  const auto r = sgs.solve(A, b, f, PcgOptions{1e-12, 1000}, &guess);
+  ASSERT_TRUE(r.report.converged);
+  expect_prescribed(r.x);
+  EXPECT_NEAR(r.x.segment<3>(15).dot(nrm), 0.7, 1e-12);
+  // Direct solve on the free subspace: Δv = z + N y with N a basis of range(S).
+  std::vector<Eigen::Vector3d> cols;
+  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+  Index m = 0;
+  for (int v = 0; v < n; ++v) {
+    Eigen::SelfAdjointEigenSolver<Mat3> es(f.s[static_cast<std::size_t>(v)]);
+    for (int k = 0; k < 3; ++k)
+      if (es.eigenvalues()(k) > 0.5) N.block<3, 1>(3 * v, m++) = es.eigenvectors().col(k);
+  }
+  N.conservativeResize(Eigen::NoChange, m);
+  const Eigen::MatrixXd Ad = Eigen::MatrixXd(A);
+  const Eigen::VectorXd y = (N.transpose() * Ad * N).llt().solve(N.transpose() * (b - Ad * f.z));
+  const Eigen::VectorXd ref = f.z + N * y;
+  EXPECT_LT((r.x - ref).norm() / ref.norm(), 1e-9);
+  // The buffers are reused: a second solve gives the same bits.
+  const auto again = sgs.solve(A, b, f, PcgOptions{1e-12, 1000}, &guess);
+  EXPECT_EQ(again.report.iterations, r.report.iterations);
+  EXPECT_TRUE(again.x == r.x);
+}
+
+TEST(SgsPcg, NeedsFewerIterationsThanBlockJacobiOnAClothLikeGrid) {
+  Rng rng(42);
+  const int g = 24, n = g * g;
+  const auto A = grid_system(g, rng);
+  const Eigen::VectorXd b = random_vector(3 * n, rng);
+  Filter f;
+  f.s.assign(n, Mat3::Identity());
+  f.z = Eigen::VectorXd::Zero(3 * n);
+  for (int v = 0; v < g; ++v) {  // one edge pinned
+    f.s[v].setZero();
+    f.z.segment<3>(3 * v) = Vec3(0.5, -0.25, 0.125 * v);
+  }
+  const auto jac = filtered_pcg(A, b, f, PcgOptions{1e-8, 5000});
+  SgsPcg sgs;
+  const auto r = sgs.solve(A, b, f, PcgOptions{1e-8, 5000});
+  ASSERT_TRUE(jac.report.converged);
+  ASSERT_TRUE(r.report.converged);
+  EXPECT_LT(r.report.iterations, 0.7 * jac.report.iterations)
+      << r.report.iterations << " vs " << jac.report.iterations;
+  EXPECT_LT((r.x - jac.x).norm() / jac.x.norm(), 1e-6);
+  for (int v = 0; v < g; ++v) EXPECT_EQ(r.x(3 * v + 2), 0.125 * v);
 }
 
 }  // namespace

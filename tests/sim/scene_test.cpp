@@ -163,7 +163,7 @@ TEST(Scene, ColliderDistances) {
 TEST(Scene, AutoPreconditionerSwitchesToMultigridOnLargeMeshes) {
   EXPECT_EQ(parse_scene(kMinimal, "min.toml").solver.preconditioner, PreconditionerType::Auto);
   EXPECT_EQ(resolve_preconditioner(PreconditionerType::Auto, 65 * 65),
-            PreconditionerType::BlockJacobi);
+            PreconditionerType::SymmetricGaussSeidel);
   EXPECT_EQ(resolve_preconditioner(PreconditionerType::Auto, 129 * 129),
             PreconditionerType::Multigrid);
   EXPECT_EQ(resolve_preconditioner(PreconditionerType::Cholesky, 129 * 129),

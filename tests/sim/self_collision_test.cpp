@@ -8,6 +8,7 @@
 #include "clothmix/mesh/grid.hpp"
 #include "clothmix/mesh/measures.hpp"
 #include "clothmix/mesh/topology.hpp"
+#include "clothmix/sim/scene.hpp"
 #include "clothmix/sim/simulator.hpp"
 
 namespace clothmix::sim {
@@ -142,34 +143,15 @@ TEST(SelfCollision, FoldingSheetKeepsItsLayersApart) {
   EXPECT_EQ(simulate(on).motion.X, r_on.motion.X);
 }
 
-// drape_self in small: a 1.6 m cotton sheet, n × n, held vertically and tilted 8°, dropped edge
-// first onto a 0.3 m sphere on the ground; it folds over the sphere and piles onto itself.
+// drape_self in small: the shipped scene (a 1.6 m cotton sheet held vertically and tilted 8°,
+// dropped edge first onto a 0.3 m sphere on the ground; it folds over the sphere and piles onto
+// itself) at n × n, loaded from scenes/drape_self.toml so the test and the bench run the same
+// scene.
 Scene small_drape_self(int n, int frames) {
-  Scene s;
-  s.name = "drape_self";
-  mesh::GridOptions g;
-  g.nx = g.ny = n;
-  g.width = g.height = 1.6;
-  g.plane = mesh::GridPlane::XY;
-  g.origin = Vec3(-0.8, 2.45, 0.1);
-  s.mesh = mesh::make_grid(g);
-  const Mat3 rot = Eigen::AngleAxisd(8.0 * M_PI / 180.0, Vec3::UnitX()).toRotationMatrix();
-  const Vec3 c = s.mesh.V.rowwise().mean();
-  s.mesh.V = (rot * (s.mesh.V.colwise() - c)).colwise() + c;
-  s.material.bend_stiffness = 1e-4;
-  Collider sphere;
-  sphere.type = ColliderType::Sphere;
-  sphere.center = Vec3(0, 0.3, 0);
-  sphere.radius = 0.3;
-  sphere.friction = 0.4;
-  s.colliders.push_back(sphere);
-  Collider ground;
-  ground.friction = 0.6;
-  s.colliders.push_back(ground);
-  s.frames = frames;
-  s.solver.self_collision = true;
-  s.solver.self_friction = 0.3;
-  return s;
+  SceneOverrides o;
+  o.resolution = n;
+  o.frames = frames;
+  return load_scene(std::string(CLOTHMIX_SOURCE_DIR) + "/scenes/drape_self.toml", o);
 }
 
 double max_edge_strain(const Scene& s, const SimResult& r) {
@@ -180,12 +162,14 @@ double max_edge_strain(const Scene& s, const SimResult& r) {
   return mesh::animation_strain(r.motion.X, topo.edges, l0).max;
 }
 
-// Issue 3's bound (max edge strain < 10 %) for a scene that folds onto itself. Disabled: the
-// current pass fails it (measured 10.1–12.3 % at 24 × 24, 48 frames: single-vertex push-outs
-// stretch the edges around them; docs/simulation.md, "Self-collision"). Run it with
-// --gtest_also_run_disabled_tests when working on the pass.
+// Issue 3's bound (max edge strain < 10 %) for a scene that folds onto itself, with the layers
+// kept apart. 40 × 40: at 24 × 24 and 32 × 32 the sheet does not fold onto itself within 48 frames
+// (no pair corrected; max 9.1 / 9.7 %, from the impact on the sphere), at 40 × 40 the pass works
+// on every step from frame 13 on. Disabled: it fails (max 32.6 %: the pass re-stretches edges the
+// limiter brought to 0.9 %, docs/simulation.md "Edge strain with self-collision"). Run it with
+// --gtest_also_run_disabled_tests when working on the pass (about 5 s).
 TEST(SelfCollision, DISABLED_DrapeOntoItselfKeepsEdgeStrainBelowTenPercent) {
-  const Scene s = small_drape_self(24, 48);
+  const Scene s = small_drape_self(40, 48);
   const SimResult r = simulate(s);
   ASSERT_EQ(r.motion.X.cols(), s.frames);
   long pairs = 0;

@@ -116,6 +116,74 @@ TEST(Mixer, TruncatedResidualIsScaledLikeTheBatchPath) {
   }
 }
 
+TEST(Mixer, EveryRouteOfAnUpdateMatchesTheBatchPath) {
+  // An update adds a change that is the same on every component of a source column through the
+  // data (x_c − mean − r_c is A s_c), the most frequent change of a column plus a product on the
+  // other components, or the plain product A · Δ (Mixer::update). Each route must give the batch
+  // result: truncated (30 of 75 components), every residual mode, both domains, several sources,
+  // resampling and composed edits.
+  const mesh::TriMesh mesh = mesh::make_grid({.nx = 5, .ny = 5, .width = 1.0, .height = 1.0});
+  for (Domain domain : {Domain::Velocity, Domain::Position}) {
+    std::vector<mesh::Motion> motions{testing::random_motion(mesh, 40, 3, "a"),
+                                      testing::random_motion(mesh, 32, 4, "b"),
+                                      testing::random_motion(mesh, 36, 5, "c")};
+    const Eigen::MatrixXd x = concatenate(motions, domain);
+    const Index a = 30;
+    auto d = std::make_shared<const Decomposition>(
+        make_decomposition(std::move(motions), domain, testing::hand_model(x, a, 9)));
+    for (ResidualMode residual : {ResidualMode::Follow, ResidualMode::Scaled, ResidualMode::Kept}) {
+      SCOPED_TRACE(to_string(residual));
+      Mixer mixer(d, ReconstructMode::Residual, residual);
+      const auto check = [&] {
+        mixer.update();
+        expect_matches(mixer, mixer.edits(), ReconstructMode::Residual, residual);
+      };
+      EditSpec e;
+      e.target_frames = {5, 25};
+      e.sources = {EditSource{1, {2, 22}, 1.0}};
+      e.alpha = 0.3;
+      mixer.set_edits({e});
+      check();
+      mixer.set_weights(0, 0.6, std::nullopt, true);
+      check();
+      // Every component selected: the change is α' − α on the target's and β' − β on the
+      // source's components alike, so no product at all.
+      EXPECT_EQ(mixer.last_cost().product_components, 0);
+      EXPECT_GT(mixer.last_cost().column_reads, 0);
+      mixer.set_selection(0, {.mode = SelectionMode::PerInterval, .p = 0.7});
+      check();
+      mixer.set_threshold(0, 0.95);
+      check();
+      // Only the components whose δκ differs from the most frequent change (Δβ on those selected
+      // at both thresholds) or a part of them go through the product.
+      EXPECT_GT(mixer.last_cost().product_components, 0);
+      EXPECT_LT(mixer.last_cost().product_components, a);
+      mixer.set_selection(0, {.mode = SelectionMode::PerFrame, .p = 0.8});
+      check();
+      mixer.set_threshold(0, 0.9);
+      check();
+      EditSpec f = e;
+      f.target_frames = {10, 34};
+      f.sources = {EditSource{1, {0, 13}, 1.0}, EditSource{2, {4, 30}, 2.0}};
+      f.mapping = RangeMapping::Resample;
+      EditSpec g = e;
+      g.mode = EditMode::Add;
+      g.alpha.reset();
+      g.beta = 0.5;
+      g.constrain = false;
+      mixer.set_edits({f, g});
+      check();
+      mixer.set_weights(0, 0.8, std::nullopt, true);
+      check();
+      mixer.set_mode(1, EditMode::Swap);
+      check();
+      mixer.set_edits({});
+      mixer.update();
+      EXPECT_EQ(mixer.positions(0), d->motions[0].X);  // back to the input exactly
+    }
+  }
+}
+
 TEST(Mixer, SymmetricSwapUpdatesBothMotions) {
   auto d = std::make_shared<const Decomposition>(hand_decomposition({10, 10}, Domain::Velocity));
   Mixer mixer(d);

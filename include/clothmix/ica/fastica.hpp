@@ -53,6 +53,20 @@ struct IcaOptions {
   int screen_starts = 8;
   /// Iterations per screened start (< max_iter; a start that converges earlier stops there).
   int screen_iterations = 20;
+  /// Two-cycle stop (docs/ica.md, "Two-cycle stop"): a parallel run going to max_iter that has
+  /// not converged stops when W equals W two iterations back to within `cycle_tol` (the change
+  /// measure, max_i |1 − |⟨w_i, w_i'⟩||; 1e-6 ≈ 0.08°) although it still differs from the
+  /// previous W by ≥ tol: the iteration alternates between two states (a near-flat pair flipping
+  /// back and forth) and running on to max_iter only drifts along that flat direction. It stops
+  /// on a state of max_iter's parity and is still reported as not converged (IcaRun::cycle).
+  /// Never applies to the screening iterations.
+  bool stop_on_cycle = true;
+  double cycle_tol = 1e-6;
+  /// Parallel runs in double (the continuation of screened starts, unscreened runs, the
+  /// refinement's polish): g = tanh(α u) of logcosh is evaluated in float, the rest (W, the
+  /// product g(U) zᵀ, the row means of g') in double (docs/ica.md, "Float contrast"). Off by
+  /// default: it saves ≈ 5–8 % of the FastICA stage, too little to leave double precision.
+  bool float_contrast = false;
   InitMode init = InitMode::Random;  ///< start of the first run; later restarts are random
   Eigen::MatrixXd w_init;            ///< a × a start when init == Given
   /// A kept component counts as reproduced by another run when some row of that run's rotation
@@ -97,6 +111,7 @@ struct IcaRun {
   int iterations = 0;  ///< in all, including the screening iterations
   double final_change = 0;
   bool converged = false;
+  bool cycle = false;  ///< not converged, stopped early in a two-cycle (IcaOptions::stop_on_cycle)
   double total_negentropy = 0;
   double amari_to_kept = 0;  ///< Amari index of W_kept · W_thisᵀ (whitened space); 0 = same
   int reproduced = 0;        ///< kept components this run reproduces (|cos| ≥ 1 − tolerance)

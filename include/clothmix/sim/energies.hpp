@@ -92,7 +92,7 @@ DampingResult<M, D> condition_damping(const Conditions<M, D>& cond,
   DampingResult<M, D> r;
   const Eigen::Matrix<double, M, 1> cdot = cond.dc * v;
   r.force = -kd * cond.dc.transpose() * cdot;
-  r.dforce_dv = -kd * cond.dc.transpose() * cond.dc;
+  r.dforce_dv = -kd * cond.dc.transpose().lazyProduct(cond.dc);  // not Eigen's blocked GEMM
   return r;
 }
 

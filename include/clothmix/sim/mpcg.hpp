@@ -97,4 +97,26 @@ PcgResult filtered_pcg(const Eigen::SparseMatrix<double>& A, const Eigen::Vector
                        const Eigen::VectorXd* guess = nullptr,
                        const Preconditioner& precondition = {});
 
+/// The filtered PCG preconditioned by block symmetric Gauss–Seidel (SGS, natural vertex order) of
+/// the filtered matrix Ã = S A S + (I − S), M = (D̃ + L̃) D̃⁻¹ (D̃ + L̃ᵀ), with Eisenstat's trick
+/// (Eisenstat 1981): CG runs on (D̃ + L̃)⁻¹ Ã (D̃ + L̃)⁻ᵀ, whose product costs one backward and one
+/// forward block-triangular sweep — one read of the matrix, as a block-Jacobi iteration's SpMV —
+/// so an iteration costs about what a block-Jacobi one does and fewer are needed. The stopping
+/// rule is the one of `filtered_pcg` with P = M: rᵀM⁻¹r ≤ tolerance² · (Sb)ᵀM⁻¹(Sb). Needs A in
+/// the cloth systems' full 3×3-block layout (falls back to `filtered_pcg` otherwise). Keeps its
+/// buffers between solves (no allocation once sized). Deterministic.
+class SgsPcg {
+ public:
+  PcgResult solve(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& b,
+                  const Filter& filter, const PcgOptions& options = {},
+                  const Eigen::VectorXd* guess = nullptr);
+
+ private:
+  std::vector<double> lower_, upper_;           // Ã's off-diagonal blocks in sweep order
+  std::vector<int> lower_rows_, upper_rows_;    // 3 × the block row of each
+  std::vector<int> lower_start_, upper_start_;  // per visited block column
+  std::vector<Mat3> d_, dinv_;
+  Eigen::VectorXd r_, rh_, c_, t_, u_, q_, s_, y_;
+};
+
 }  // namespace clothmix::sim

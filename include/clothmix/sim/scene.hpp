@@ -95,6 +95,8 @@ enum class PreconditionerType {
   Cholesky,
   Multigrid,  ///< smoothed-aggregation multigrid V-cycle (BlockMultigrid) of S A S + (I − S),
               ///< rebuilt like the Cholesky factor: iterations nearly constant with resolution
+  SymmetricGaussSeidel,  ///< block symmetric Gauss–Seidel of S A S + (I − S) with Eisenstat's
+                         ///< trick (SgsPcg): an iteration costs about a block-Jacobi one
 };
 
 /// Vertex count from which `PreconditionerType::Auto` picks multigrid.
@@ -105,12 +107,21 @@ inline constexpr Index kMultigridFromVertices = 9000;
 constexpr PreconditionerType resolve_preconditioner(PreconditionerType chosen, Index vertices) {
   if (chosen != PreconditionerType::Auto) return chosen;
   return vertices >= kMultigridFromVertices ? PreconditionerType::Multigrid
-                                            : PreconditionerType::BlockJacobi;
+                                            : PreconditionerType::SymmetricGaussSeidel;
+}
+
+/// The CG tolerance actually used: `tolerance` when given (> 0), else 3e-3 with the symmetric
+/// Gauss–Seidel preconditioner (its norm rᵀM⁻¹r weighs the smooth error more than block-Jacobi's:
+/// at 1e-2 the 64×64 drop's p99 edge strain rose to 1.07 %) and 1e-2 with the others.
+constexpr double resolve_cg_tolerance(double tolerance, PreconditionerType resolved) {
+  if (tolerance > 0) return tolerance;
+  return resolved == PreconditionerType::SymmetricGaussSeidel ? 3e-3 : 1e-2;
 }
 
 /// Numerical controls. Defaults are fine for the shipped scenes.
 struct SolverSettings {
-  double cg_tolerance = 1e-2;   ///< relative residual (in the preconditioned norm) to stop at
+  double cg_tolerance = 0;      ///< relative residual (in the preconditioned norm) to stop at; 0 =
+                                ///< automatic (`resolve_cg_tolerance`: 3e-3 with "sgs", else 1e-2)
   int cg_max_iterations = 500;  ///< a step that needs more is retried with half the step
   int max_halvings = 6;         ///< step-size floor = frame time / (steps · 2^max_halvings)
   double thickness = 0.005;     ///< collision distance kept from colliders, m
@@ -121,7 +132,7 @@ struct SolverSettings {
   int refactor_iterations = 0;    ///< rebuild the (incomplete) Cholesky / multigrid preconditioner
                                   ///< when a solve takes more iterations (0 = automatic: 1.5 × the
                                   ///< first solve's after the last rebuild, plus 2)
-  int strain_limit_sweeps = 128;  ///< Gauss–Seidel sweeps of the strain limiter per step at most
+  int strain_limit_sweeps = 192;  ///< Gauss–Seidel sweeps of the strain limiter per step at most
                                   ///< (it stops once no edge is more than a quarter of the limit
                                   ///< out of range)
   bool self_collision = false;    ///< vertex–triangle proximity repulsion within the cloth

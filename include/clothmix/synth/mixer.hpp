@@ -10,6 +10,22 @@
 
 namespace clothmix::synth {
 
+namespace detail {
+/// One term of an edited column s'_j = Σ_c κ_c ∘ s_c (s_c an unedited source column, κ_c per
+/// component), as the Mixer composes apply_plan's edits.
+struct SourceTerm {
+  Index column = 0;   ///< global column of the unedited sources
+  Eigen::VectorXd k;  ///< κ_c: one weight per component (a entries)
+};
+}  // namespace detail
+
+/// What the last Mixer::update() computed, summed over motions (for tests and benchmarks).
+struct MixerUpdateCost {
+  Index product_components = 0;  ///< components of A used by the product A · Δ (≤ a per motion)
+  Index product_columns = 0;     ///< columns the product covered
+  Index column_reads = 0;        ///< data / residual columns read instead (m doubles each)
+};
+
 /// Frames of one motion whose positions changed in the last update: [begin, end).
 struct ChangedFrames {
   int motion = 0;
@@ -63,6 +79,8 @@ class Mixer {
   const Eigen::MatrixXd& edited_sources() const { return edited_; }
   /// The plans of the last update (a symmetric swap adds its mirror right after it).
   const std::vector<EditPlan>& plans() const { return plans_; }
+  /// What the last update() computed (zero when nothing changed).
+  const MixerUpdateCost& last_cost() const { return cost_; }
   /// The last update as a SynthesisResult (copies).
   SynthesisResult result() const;
 
@@ -80,20 +98,24 @@ class Mixer {
   Eigen::MatrixXd edited_;          ///< s', a × N
   std::vector<Frames> positions_;   ///< per motion, 3N × F
   std::vector<Frames> plain_base_;  ///< Plain mode: per motion, positions of A s + mean
-  /// Per motion, a × F: Δs (position domain) or its running sum from frame 1 (velocity domain)
-  /// currently applied to positions_.
-  std::vector<Eigen::MatrixXd> applied_;
+  /// Per motion, per local column: the edited column s'_j currently applied to positions_ as
+  /// terms over unedited source columns, sorted by column (empty = unedited, s'_j = s_j).
+  std::vector<std::vector<std::vector<detail::SourceTerm>>> applied_;
   /// Per motion, F: the residual of each local column currently applied (ResidualMix entries;
   /// identity where nothing is applied).
   std::vector<ResidualMix> applied_mix_;
   /// The truncated residual r of `motion` (computed once, cached in residual_).
   const Eigen::MatrixXd& residual_of(int motion);
   /// Per motion, m × F: the truncated residual r (truncation_residual), computed the first time
-  /// an edit scales it (empty until then).
+  /// an update needs a column of it (empty until then).
   std::vector<Eigen::MatrixXd> residual_;
-  /// m × (≥ the widest changed range so far): update()'s residual change, kept between updates
-  /// (only grows) so that a slider change does not map and fault in tens of MB each time.
-  Eigen::MatrixXd residual_work_;
+  /// update()'s scratch, kept between updates (only grows) so that a slider change does not map
+  /// and fault in megabytes each time: the components of the change that need the product
+  /// (a × range), the columns of A they use (m × ≤ a), and the running change of one column (m).
+  Eigen::MatrixXd product_work_;
+  Eigen::MatrixXd mixing_work_;
+  Eigen::VectorXd running_;
+  MixerUpdateCost cost_;
 };
 
 }  // namespace clothmix::synth

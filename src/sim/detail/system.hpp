@@ -7,6 +7,7 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -127,12 +128,17 @@ class ClothSystem {
   mutable Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>>
       llt_;
   mutable BlockMultigrid multigrid_;
+  mutable SgsPcg sgs_;
   mutable int fresh_iterations_ = 0;  // iterations of the first solve after the last rebuild
   mutable bool chol_analyzed_ = false;
   mutable bool chol_valid_ = false;
   mutable double chol_h_ = 0;
   mutable int chol_age_ = 0;
   mutable int last_iterations_ = 0;
+  std::vector<int> vertex_edge_start_;  // N + 1 offsets into vertex_edges_
+  std::vector<int> vertex_edges_;       // edges around each vertex, ascending
+  mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
+  mutable std::vector<double> limiter_inv_mass_;                   // 0 for vertices held fixed
 };
 
 }  // namespace clothmix::sim::detail
