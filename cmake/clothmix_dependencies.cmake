@@ -7,7 +7,7 @@ macro(clothmix_require package debian)
     message(FATAL_ERROR
       "clothmix needs ${package}. On Debian 12 install it with:\n"
       "  sudo apt-get install -y ${debian}\n"
-      "(.ci/run lists every package the build and the tests use.)")
+      "(scripts/install-deps.sh installs every package the build and the tests use.)")
   endif()
 endmacro()
 

@@ -129,31 +129,23 @@ FrameStats ClothSimulator::step() {
     auto r = s.system.step(s.x, s.v, s.t, h, s.state, s.accel.size() ? &guess : nullptr);
     st.cg_iterations += r.cg_iterations;
     const bool fatal = !r.finite || r.too_fast;
+    // At the smallest step a converged, finite step is kept even with strain or contact slightly
+    // over the limit (the check is a step-size criterion, not a failure).
+    const bool floor_ok = depth >= max_depth && !fatal && r.cg_converged;
     // A step the system already rejects is redone whatever the pass does (its result is
     // discarded): the pass runs only on a step that can be kept.
-    const bool keepable = r.acceptable || (depth >= max_depth && !fatal && r.cg_converged);
-    const int self_pairs = keepable ? s.resolve_self(x0, r, h).pairs : 0;
-    if (r.acceptable) {
-      s.accel = r.dv / h;
+    const int self_pairs = r.acceptable || floor_ok ? s.resolve_self(x0, r, h).pairs : 0;
+    if (r.acceptable || floor_ok) {
+      if (r.acceptable) s.accel = r.dv / h;
       st.self_collision_pairs += self_pairs;
       s.take(r);
       s.t = t0 + h;
       ++st.steps;
       return;
     }
-    if (depth >= max_depth) {
-      if (!fatal && r.cg_converged) {
-        // Strain or contact slightly over the limit at the smallest step: accept (the check is a
-        // step-size criterion, not a failure).
-        st.self_collision_pairs += self_pairs;
-        s.take(r);
-        s.t = t0 + h;
-        ++st.steps;
-        return;
-      }
+    if (depth >= max_depth)
       throw SimulationDiverged(frame_index,
                                fmt::format("step size {:.3g} s below the floor: {}", h, r.problem));
-    }
     ++st.retries;
     s.x = x0;
     s.v = v0;

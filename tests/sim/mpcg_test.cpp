@@ -247,18 +247,25 @@ TEST(BlockMultigrid, RefactorReusesTheAnalysisAndMatchesAFreshBuild) {
   EXPECT_LT(3 * mgr.report.iterations, jac.report.iterations);
 }
 
+// A g × g grid's filter with its first row of vertices pinned, each with a prescribed velocity
+// change.
+Filter first_row_pinned(int g) {
+  Filter f;
+  f.s.assign(static_cast<std::size_t>(g * g), Mat3::Identity());
+  f.z = Eigen::VectorXd::Zero(3 * g * g);
+  for (int v = 0; v < g; ++v) {
+    f.s[static_cast<std::size_t>(v)].setZero();
+    f.z.segment<3>(3 * v) = Vec3(0.5, -0.25, 0.125 * v);
+  }
+  return f;
+}
+
 TEST(BlockMultigrid, FilteredSolveKeepsConstraintsExact) {
   Rng rng(32);
   const int g = 16, n = g * g;
   const auto A = grid_system(g, rng);
   const Eigen::VectorXd b = random_vector(3 * n, rng);
-  Filter f;
-  f.s.assign(n, Mat3::Identity());
-  f.z = Eigen::VectorXd::Zero(3 * n);
-  for (int v = 0; v < g; ++v) {  // one edge pinned with a prescribed velocity change
-    f.s[v].setZero();
-    f.z.segment<3>(3 * v) = Vec3(0.5, -0.25, 0.125 * v);
-  }
+  Filter f = first_row_pinned(g);
   f.s[100] = Mat3::Identity();
   f.s[100](1, 1) = 0;
   f.z(301) = 0.75;
@@ -329,13 +336,7 @@ TEST(SgsPcg, NeedsFewerIterationsThanBlockJacobiOnAClothLikeGrid) {
   const int g = 24, n = g * g;
   const auto A = grid_system(g, rng);
   const Eigen::VectorXd b = random_vector(3 * n, rng);
-  Filter f;
-  f.s.assign(n, Mat3::Identity());
-  f.z = Eigen::VectorXd::Zero(3 * n);
-  for (int v = 0; v < g; ++v) {  // one edge pinned
-    f.s[v].setZero();
-    f.z.segment<3>(3 * v) = Vec3(0.5, -0.25, 0.125 * v);
-  }
+  const Filter f = first_row_pinned(g);
   const auto jac = filtered_pcg(A, b, f, PcgOptions{1e-8, 5000});
   SgsPcg sgs;
   const auto r = sgs.solve(A, b, f, PcgOptions{1e-8, 5000});
