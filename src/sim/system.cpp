@@ -531,8 +531,8 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     out.v.col(i) = vi;
   }
   // Strain limiting, then the velocities that go with the corrected positions. Contacts that
-  // static friction holds this step do not move (the limiter would otherwise slide them past
-  // friction: the drape's creep over the sphere).
+  // static friction holds this step move little (a free vertex moving them like itself slid them
+  // past friction: the drape's creep over the sphere).
   if (scene_.material.strain_limit > 0) {
     const Points before = out.x;
     limit_strain(out.x, scene_.material.strain_limit, scene_.solver.strain_limit_sweeps, &held);
@@ -665,13 +665,22 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps,
   if (ne % 64 != 0) cur[words - 1] = (std::uint64_t{1} << (ne % 64)) - 1;
   next.assign(words, 0);
   const int* ex = topo_.edges.data();
-  // Inverse masses, 0 for the vertices that do not move (pinned, held).
+  // Inverse masses: 0 for pinned vertices; a contact that static friction holds moves with
+  // `limiter_held_weight` of its own (0.2). Held fixed (0), an edge between two contacts that
+  // stuck where they landed — a tilted sheet lands about 10 % shorter than it is — can never be
+  // brought back into the band: at the 64×64 drop's impact thousands of edges stayed out after
+  // the full 192 sweeps on every step for two seconds, the limiter took a third of the run, and
+  // 20 of 48 frames were retried for edge strain above 10 %. With 0.2 the frustrated contacts
+  // yield — the landing sheet's compression pushes it out over the ground against friction — while
+  // a held contact beside a free vertex takes 17 % of their edge's correction, so the drape does
+  // not creep off the sphere. Measured in docs/simulation.md ("Held contacts in the limiter").
   auto& inv = limiter_inv_mass_;
   inv.resize(static_cast<std::size_t>(n_));
+  const double held_weight = scene_.solver.limiter_held_weight;
   for (Index i = 0; i < n_; ++i) {
-    const bool fixed =
-        pinned_[static_cast<std::size_t>(i)] >= 0 || (held && (*held)[static_cast<std::size_t>(i)]);
-    inv[static_cast<std::size_t>(i)] = fixed ? 0.0 : 1.0 / mass_(i);
+    const bool pin = pinned_[static_cast<std::size_t>(i)] >= 0;
+    const bool hold = held && (*held)[static_cast<std::size_t>(i)];
+    inv[static_cast<std::size_t>(i)] = pin ? 0.0 : (hold ? held_weight : 1.0) / mass_(i);
   }
   const auto queue_around = [&](int vtx, int e) {
     for (int k = vertex_edge_start_[static_cast<std::size_t>(vtx)];

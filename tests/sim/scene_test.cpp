@@ -147,6 +147,15 @@ TEST(Scene, SelfCollisionKeys) {
   EXPECT_TRUE(load_scene(kScenes + "drape_self.toml").solver.self_collision);
 }
 
+TEST(Scene, LimiterHeldWeightKey) {
+  EXPECT_EQ(parse_scene(kMinimal, "min.toml").solver.limiter_held_weight, 0.2);
+  EXPECT_EQ(parse_scene(std::string(kMinimal) + "[solver]\nlimiter_held_weight = 0\n", "min.toml")
+                .solver.limiter_held_weight,
+            0.0);
+  const InputError e = parse_error(std::string(kMinimal) + "[solver]\nlimiter_held_weight = 1.5\n");
+  EXPECT_EQ(e.where().key, "solver.limiter_held_weight");
+}
+
 TEST(Scene, ColliderDistances) {
   Collider g;
   Vec3 n;

@@ -66,6 +66,34 @@ TEST(ClothSystem, NoInternalForceAtRestOrUnderRigidMotion) {
   EXPECT_LT(f.norm(), 1e-9);
 }
 
+// A sheet that landed 10 % shorter than it is (a tilted sheet stuck where each row touched down),
+// every vertex held by static friction: with `limiter_held_weight` 0 the strain limiter can move
+// none of them and the edges stay 10 % short; with the default the held contacts yield and the
+// limiter brings every edge back into the band. Weight 1 is exactly an unheld vertex.
+TEST(ClothSystem, StrainLimiterMovesHeldContactsWithTheirWeight) {
+  Scene s = small_sheet(6);
+  Points squeezed = s.mesh.V;
+  squeezed.row(0) *= 0.9;
+  const std::vector<char> all_held(static_cast<std::size_t>(squeezed.cols()), 1);
+  const double limit = s.material.strain_limit;
+  const auto limited = [&](double weight, const std::vector<char>* held) {
+    Scene t = s;
+    t.solver.limiter_held_weight = weight;
+    detail::ClothSystem sys(t);
+    Points x = squeezed;
+    sys.limit_strain(x, limit, t.solver.strain_limit_sweeps, held);
+    return std::pair{x, sys.max_strain(x)};
+  };
+  EXPECT_NEAR(limited(0.0, &all_held).second, 0.1, 1e-9);
+  const auto [x_default, strain_default] = limited(Scene{}.solver.limiter_held_weight, &all_held);
+  EXPECT_LT(strain_default, (1 + 0.25) * limit + 1e-12);
+  EXPECT_GT((x_default - squeezed).norm(), 0.0);
+  const auto [x_one, strain_one] = limited(1.0, &all_held);
+  const auto [x_free, strain_free] = limited(1.0, nullptr);
+  EXPECT_EQ(x_one, x_free);
+  EXPECT_EQ(strain_one, strain_free);
+}
+
 TEST(ClothSimulator, AnimatedPinsFollowTheirPathExactly) {
   Scene s = small_sheet(6, 2.0);
   PinSet p;

@@ -135,12 +135,15 @@ struct SolverSettings {
   int strain_limit_sweeps = 192;  ///< Gauss–Seidel sweeps of the strain limiter per step at most
                                   ///< (it stops once no edge is more than a quarter of the limit
                                   ///< out of range)
-  bool self_collision = false;    ///< vertex–triangle proximity repulsion within the cloth
-                                  ///< (self_collision.hpp), after every accepted step
-  double self_thickness = 0.005;  ///< separation kept between a vertex and a non-incident
-                                  ///< triangle of the same cloth, m
-  double self_friction = 0.3;     ///< Coulomb coefficient between touching layers
-  int self_sweeps = 8;            ///< Gauss–Seidel sweeps of the self-collision pass per step
+  double limiter_held_weight = 0.2;  ///< the strain limiter moves a contact that static friction
+                                     ///< holds this step with this fraction of its inverse mass
+                                     ///< (0: never, 1: like a free vertex); see docs/simulation.md
+  bool self_collision = false;       ///< vertex–triangle proximity repulsion within the cloth
+                                     ///< (self_collision.hpp), after every accepted step
+  double self_thickness = 0.005;     ///< separation kept between a vertex and a non-incident
+                                     ///< triangle of the same cloth, m
+  double self_friction = 0.3;        ///< Coulomb coefficient between touching layers
+  int self_sweeps = 8;               ///< Gauss–Seidel sweeps of the self-collision pass per step
 };
 
 /// Everything a run needs. Built by load_scene() or by hand.

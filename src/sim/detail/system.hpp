@@ -70,9 +70,9 @@ class ClothSystem {
   /// edge stretched beyond (1 + limit) l0, moving vertices in inverse proportion to their mass
   /// (pinned vertices do not move); edges compressed below (1 − limit) l0 are lengthened likewise
   /// (cloth buckles rather than compresses). Stops after `sweeps` sweeps or once no edge is more
-  /// than a quarter of the limit outside the band. Vertices with `held[i]` (optional, N) do not
-  /// move either (contacts in static friction). Returns the number of edges corrected in the
-  /// first sweep.
+  /// than a quarter of the limit outside the band. Vertices with `held[i]` (optional, N; contacts
+  /// in static friction) move with `solver.limiter_held_weight` of their inverse mass. Returns the
+  /// number of edges corrected in the first sweep.
   int limit_strain(Points& x, double limit, int sweeps,
                    const std::vector<char>* held = nullptr) const;
 
@@ -138,7 +138,7 @@ class ClothSystem {
   std::vector<int> vertex_edge_start_;  // N + 1 offsets into vertex_edges_
   std::vector<int> vertex_edges_;       // edges around each vertex, ascending
   mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
-  mutable std::vector<double> limiter_inv_mass_;                   // 0 for vertices held fixed
+  mutable std::vector<double> limiter_inv_mass_;                   // the limiter's weights
 };
 
 }  // namespace clothmix::sim::detail
