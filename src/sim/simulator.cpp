@@ -52,7 +52,11 @@ struct ClothSimulator::Impl {
 
   // The self-collision pass on a step from x_prev (start of the step); marks the step not
   // acceptable when a vertex had to be moved back further than max(2 · self_thickness, 1 cm) (it
-  // went that far into or through the cloth: a smaller step is needed, as for colliders).
+  // went that far into or through the cloth: a smaller step is needed, as for colliders), or when
+  // its push-outs left an edge strained beyond `material.max_strain`: the system's strain check
+  // runs before the pass, and without this one the pass's corrections (7–10 mm on the same pairs
+  // every step in a pile) stretched edges the limiter had brought back into the band up to 20 %
+  // (64×64 drape_self) and 13 % (40×40). See docs/simulation.md, "Self-collision".
   SelfCollisionStats resolve_self(const Points& x_prev, detail::StepOutcome& r, double h) const {
     SelfCollisionStats sc;
     if (!self || !r.finite) return sc;
@@ -61,6 +65,14 @@ struct ClothSimulator::Impl {
     if (sc.max_correction > limit && r.problem.empty()) {
       r.acceptable = false;
       r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
+    }
+    if (sc.corrections > 0 && r.problem.empty()) {
+      const double strain = system.max_strain(r.x);
+      if (strain > scene.material.max_strain) {
+        r.acceptable = false;
+        r.problem = fmt::format("edge strain {:.1f}% above the limit {:.1f}% after self-collision",
+                                100 * strain, 100 * scene.material.max_strain);
+      }
     }
     return sc;
   }

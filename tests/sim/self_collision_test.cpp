@@ -123,6 +123,41 @@ TEST(SelfCollision, VertexPassingThePlaneBesideTheFaceKeepsItsSide) {
   EXPECT_NEAR(st.max_correction, thick - 0.002, 1e-12);
 }
 
+// A pinned triangle and a small free one standing on it, its lowest vertex 1 mm above the face:
+// the pass lifts that vertex 4 mm (under the 1 cm rejection) and so compresses its 1 cm edges by
+// 40 %, after the system's strain check. The step is rejected for that strain, and only for it.
+Scene vertex_on_a_face(double max_strain) {
+  Scene s;
+  s.name = "lift";
+  s.mesh.V.resize(3, 6);
+  s.mesh.V.col(0) = Vec3(-1, 0, 1);  // the obstacle, in y = 0, normal +y, pinned
+  s.mesh.V.col(1) = Vec3(1, 0, 1);
+  s.mesh.V.col(2) = Vec3(0, 0, -1);
+  s.mesh.V.col(3) = Vec3(0, 0.001, 0);  // 1 mm above the face
+  s.mesh.V.col(4) = Vec3(0, 0.011, 0);
+  s.mesh.V.col(5) = Vec3(0.01, 0.011, 0);
+  s.mesh.F.resize(3, 2);
+  s.mesh.F.col(0) << 0, 1, 2;
+  s.mesh.F.col(1) << 3, 4, 5;
+  s.pins.push_back(PinSet{{0, 1, 2}, {}});
+  s.frames = 2;
+  s.solver.self_collision = true;
+  s.material.max_strain = max_strain;
+  return s;
+}
+
+TEST(SelfCollision, StepIsRejectedWhenThePassLeavesAnEdgeOverTheStrainBound) {
+  ClothSimulator sim(vertex_on_a_face(0.10));
+  const auto r = sim.step_once(1e-3);
+  EXPECT_FALSE(r.acceptable);
+  EXPECT_NE(r.problem.find("after self-collision"), std::string::npos) << r.problem;
+  EXPECT_NEAR(sim.positions()(1, 3), 0.005, 1e-4);  // the pass did lift it (state is taken)
+  // With a bound above the 40 % the pass leaves, the same step is fine.
+  ClothSimulator loose(vertex_on_a_face(0.5));
+  const auto r2 = loose.step_once(1e-3);
+  EXPECT_TRUE(r2.acceptable) << r2.problem;
+}
+
 TEST(SelfCollision, FoldingSheetKeepsItsLayersApart) {
   const Scene on = folding_sheet(true);
   const double thick = on.solver.self_thickness;
@@ -164,11 +199,11 @@ double max_edge_strain(const Scene& s, const SimResult& r) {
 
 // Issue 3's bound (max edge strain < 10 %) for a scene that folds onto itself, with the layers
 // kept apart. 40 × 40: at 24 × 24 and 32 × 32 the sheet does not fold onto itself within 48 frames
-// (no pair corrected; max 9.1 / 9.7 %, from the impact on the sphere), at 40 × 40 the pass works
-// on every step from frame 13 on. Disabled: it fails (max 32.6 %: the pass re-stretches edges the
-// limiter brought to 0.9 %, docs/simulation.md "Edge strain with self-collision"). Run it with
-// --gtest_also_run_disabled_tests when working on the pass (about 5 s).
-TEST(SelfCollision, DISABLED_DrapeOntoItselfKeepsEdgeStrainBelowTenPercent) {
+// (no pair corrected; the maxima there come from the impact on the sphere), at 40 × 40 the pass
+// corrects pairs from frame 7 on. Without the simulator's strain check after the pass it fails
+// (max 13.4 %: the pass re-stretches edges the limiter brought back into the band; 32.6 % before
+// the SGS preconditioner), docs/simulation.md "Edge strain with self-collision".
+TEST(SelfCollision, DrapeOntoItselfKeepsEdgeStrainBelowTenPercent) {
   const Scene s = small_drape_self(40, 48);
   const SimResult r = simulate(s);
   ASSERT_EQ(r.motion.X.cols(), s.frames);
