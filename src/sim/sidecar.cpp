@@ -95,13 +95,27 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
     j["solver"]["self_friction"] = s.self_friction;
     j["solver"]["self_sweeps"] = s.self_sweeps;
   }
+  // Only the causes that occurred, so a frame without retries has an empty object.
+  const auto causes_json = [](const RetryCauses& c) {
+    json o = json::object();
+    for (const auto& [name, count] : {std::pair<const char*, long>{"unstable", c.unstable},
+                                      {"cg", c.cg},
+                                      {"strain", c.strain},
+                                      {"collider", c.collider},
+                                      {"self_collision", c.self_collision}})
+      if (count > 0) o[name] = count;
+    return o;
+  };
   json frames = json::array();
+  RetryCauses total_causes;
+  long total_retries = 0;
   long total_steps = 0, total_cg = 0;
   long total_self_pairs = 0;
   double max_strain = 0, min_dist = HUGE_VAL, min_self = HUGE_VAL;
   for (const auto& f : result.frames) {
     json fj = {{"steps", f.steps},
                {"retries", f.retries},
+               {"retry_causes", causes_json(f.retry_causes)},
                {"cg_iterations", f.cg_iterations},
                {"max_strain", f.max_strain},
                {"min_collider_distance", finite_or_null(f.min_collider_distance)},
@@ -113,6 +127,12 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
     }
     frames.push_back(std::move(fj));
     total_self_pairs += f.self_collision_pairs;
+    total_retries += f.retries;
+    total_causes.unstable += f.retry_causes.unstable;
+    total_causes.cg += f.retry_causes.cg;
+    total_causes.strain += f.retry_causes.strain;
+    total_causes.collider += f.retry_causes.collider;
+    total_causes.self_collision += f.retry_causes.self_collision;
     min_self = std::min(min_self, f.min_self_distance);
     total_steps += f.steps;
     total_cg += f.cg_iterations;
@@ -124,6 +144,8 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                   {"total_seconds", result.seconds},
                   {"seconds_per_frame", result.seconds / nf},
                   {"steps", total_steps},
+                  {"retries", total_retries},
+                  {"retry_causes", causes_json(total_causes)},
                   {"cg_iterations", total_cg},
                   {"max_strain", max_strain},
                   {"min_collider_distance", finite_or_null(min_dist)},

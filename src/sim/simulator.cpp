@@ -65,6 +65,7 @@ struct ClothSimulator::Impl {
     if (sc.max_correction > limit && r.problem.empty()) {
       r.acceptable = false;
       r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
+      r.kind = detail::StepProblem::SelfCollision;
     }
     if (sc.corrections > 0 && r.problem.empty()) {
       const double strain = system.max_strain(r.x);
@@ -72,6 +73,7 @@ struct ClothSimulator::Impl {
         r.acceptable = false;
         r.problem = fmt::format("edge strain {:.1f}% above the limit {:.1f}% after self-collision",
                                 100 * strain, 100 * scene.material.max_strain);
+        r.kind = detail::StepProblem::Strain;
       }
     }
     return sc;
@@ -159,6 +161,25 @@ FrameStats ClothSimulator::step() {
       throw SimulationDiverged(frame_index,
                                fmt::format("step size {:.3g} s below the floor: {}", h, r.problem));
     ++st.retries;
+    switch (r.kind) {
+      case detail::StepProblem::Unstable:
+        ++st.retry_causes.unstable;
+        break;
+      case detail::StepProblem::Cg:
+        ++st.retry_causes.cg;
+        break;
+      case detail::StepProblem::Strain:
+        ++st.retry_causes.strain;
+        break;
+      case detail::StepProblem::Collider:
+        ++st.retry_causes.collider;
+        break;
+      case detail::StepProblem::SelfCollision:
+        ++st.retry_causes.self_collision;
+        break;
+      case detail::StepProblem::None:
+        break;
+    }
     s.x = x0;
     s.v = v0;
     s.t = t0;

@@ -575,17 +575,22 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   double strain = out.finite ? max_strain(out.x) : 0.0;
   if (!out.finite) {
     out.problem = "non-finite positions or velocities";
+    out.kind = StepProblem::Unstable;
   } else if (out.too_fast) {
     out.problem =
         fmt::format("vertex speed {:.3g} m/s above {:.3g} m/s", vmax, scene_.solver.max_speed);
+    out.kind = StepProblem::Unstable;
   } else if (!out.cg_converged) {
     out.problem = fmt::format("CG did not converge in {} iterations (residual {:.2g})",
                               sol.report.iterations, sol.report.relative_residual);
+    out.kind = StepProblem::Cg;
   } else if (strain > scene_.material.max_strain) {
     out.problem = fmt::format("edge strain {:.1f}% above the limit {:.1f}%", 100 * strain,
                               100 * scene_.material.max_strain);
+    out.kind = StepProblem::Strain;
   } else if (deepest < -std::max(2 * thick, 0.01)) {
     out.problem = fmt::format("a vertex went {:.3g} m into a collider", -deepest);
+    out.kind = StepProblem::Collider;
   }
   out.acceptable = out.problem.empty();
   out.dv = std::move(sol.x);

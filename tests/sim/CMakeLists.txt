@@ -1,7 +1,7 @@
 clothmix_add_test(sim_tests
   SOURCES energies_test.cpp mpcg_test.cpp scene_test.cpp simulator_test.cpp
     self_collision_test.cpp
-  LIBS clothmix_sim)
+  LIBS clothmix_sim nlohmann_json::nlohmann_json)
 # The shipped scenes end to end: seconds in release, minutes under ASan, hence label `slow`.
 add_executable(sim_scene_tests scenes_test.cpp)
 target_link_libraries(sim_scene_tests PRIVATE clothmix_sim GTest::gtest GTest::gtest_main)

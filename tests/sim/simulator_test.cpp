@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <Eigen/Eigenvalues>
 
 #include "clothmix/core/error.hpp"
@@ -187,9 +189,20 @@ TEST(ClothSimulator, StepIsHalvedWhenStrainExceedsTheLimit) {
   s.frames = 4;
   const SimResult r = simulate(s);  // at the floor the step is accepted
   int retries = 0;
-  for (const auto& f : r.frames) retries += f.retries;
+  for (const auto& f : r.frames) {
+    retries += f.retries;
+    // Every retry is counted under its cause, and here the cause is the strain.
+    EXPECT_EQ(f.retry_causes.strain, f.retries);
+    EXPECT_EQ(f.retry_causes.cg + f.retry_causes.collider + f.retry_causes.unstable +
+                  f.retry_causes.self_collision,
+              0);
+  }
   EXPECT_GT(retries, 0);
   EXPECT_GT(r.frames.back().steps, 1);
+  const auto j = nlohmann::json::parse(sidecar_json(s, r));
+  EXPECT_EQ(j["summary"]["retries"], retries);
+  EXPECT_EQ(j["summary"]["retry_causes"], nlohmann::json({{"strain", retries}}));
+  EXPECT_EQ(j["frames"][0]["retry_causes"], nlohmann::json::object());
 }
 
 TEST(ClothSimulator, ProgressCallbackCanCancel) {

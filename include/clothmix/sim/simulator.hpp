@@ -19,10 +19,21 @@ struct SimulateOptions {
   bool keep_partial = false;  ///< on divergence, return the frames so far instead of throwing
 };
 
+/// Why the steps of a frame were rejected and halved: one count per failed check (the first that
+/// failed, in this order), summing to FrameStats::retries.
+struct RetryCauses {
+  int unstable = 0;  ///< non-finite values or a vertex above solver.max_speed
+  int cg = 0;        ///< CG did not converge within solver.cg_max_iterations
+  int strain = 0;    ///< an edge above material.max_strain (also after the self-collision pass)
+  int collider = 0;  ///< a vertex deeper than max(2 · thickness, 1 cm) inside a collider
+  int self_collision = 0;  ///< the self-collision pass moved a vertex back too far
+};
+
 /// Statistics of one output frame (frame 0, the initial pose, has zero steps).
 struct FrameStats {
   int steps = 0;                     ///< implicit steps taken (after any retries)
   int retries = 0;                   ///< steps rejected and retried with half the step
+  RetryCauses retry_causes;          ///< why they were
   int cg_iterations = 0;             ///< summed over the frame's steps
   double max_strain = 0;             ///< largest edge strain |l − l0| / l0 at the frame's end
   double min_collider_distance = 0;  ///< smallest signed vertex distance to any collider, m

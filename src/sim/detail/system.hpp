@@ -25,6 +25,9 @@ enum ContactState : char {
   kSticking = 2,  ///< static friction held it last step: all three components prescribed
 };
 
+/// What made a step not acceptable (the first check that failed, in the order of the checks).
+enum class StepProblem { None, Unstable, Cg, Strain, Collider, SelfCollision };
+
 struct StepOutcome {
   Points x, v;
   Eigen::VectorXd dv;       // the solved velocity change (3N), for warm starts
@@ -35,6 +38,7 @@ struct StepOutcome {
   bool too_fast = false;
   bool acceptable = false;
   std::string problem;
+  StepProblem kind = StepProblem::None;
 };
 
 class ClothSystem {
