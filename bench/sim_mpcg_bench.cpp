@@ -3,7 +3,8 @@
 // so that stretch terms are active). Google Benchmark:
 //   build/<dir>/bench/clothmix_sim_mpcg_bench --benchmark_counters_tabular=true
 // MultigridRefactor is what every preconditioner refresh of the simulator costs (the pattern is
-// analysed once per run); MultigridFullBuild adds the analysis (the first refresh).
+// analysed once per run); MultigridFullBuild adds the analysis (the first refresh). MultigridCycle
+// and FilteredPcgMultigrid take the smoother as a second argument (see smoother_options).
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -67,9 +68,19 @@ void BM_MultigridRefactor(benchmark::State& state) {
   state.counters["levels"] = mg.levels();
 }
 
+// The second argument picks the smoother: 0 damped block-Jacobi, 1 Gauss–Seidel (double blocks),
+// 2 Gauss–Seidel with float32 blocks (the default).
+sim::MultigridOptions smoother_options(std::int64_t kind) {
+  sim::MultigridOptions mo;
+  mo.smoother = kind == 0 ? sim::MultigridOptions::Smoother::Jacobi
+                          : sim::MultigridOptions::Smoother::GaussSeidel;
+  mo.single_precision = kind == 2;
+  return mo;
+}
+
 void BM_MultigridCycle(benchmark::State& state) {
   const auto m = cloth_matrix(static_cast<int>(state.range(0)));
-  sim::BlockMultigrid mg;
+  sim::BlockMultigrid mg(smoother_options(state.range(1)));
   mg.analyze(m.A);
   if (!mg.compute(m.A)) state.SkipWithError("multigrid set-up failed");
   Eigen::VectorXd z;
@@ -104,7 +115,7 @@ void BM_FilteredPcgJacobi(benchmark::State& state) {
 
 void BM_FilteredPcgMultigrid(benchmark::State& state) {
   const auto m = cloth_matrix(static_cast<int>(state.range(0)));
-  sim::BlockMultigrid mg;
+  sim::BlockMultigrid mg(smoother_options(state.range(1)));
   mg.analyze(m.A);
   if (!mg.compute(m.A)) state.SkipWithError("multigrid set-up failed");
   const sim::Preconditioner pre = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
@@ -125,9 +136,13 @@ void BM_FilteredPcgMultigrid(benchmark::State& state) {
 
 BENCHMARK(BM_MultigridFullBuild)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MultigridRefactor)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_MultigridCycle)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MultigridCycle)
+    ->ArgsProduct({{32, 64, 128}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BlockJacobiBuild)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FilteredPcgJacobi)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FilteredPcgMultigrid)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FilteredPcgMultigrid)
+    ->ArgsProduct({{32, 64, 128}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -92,6 +92,74 @@ void block_multiply(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd&
   }
 }
 
+// A full-block symmetric matrix kept as its diagonal blocks and its strictly upper blocks (9
+// values each, column-major), packed by block column: a product reads half of the matrix.
+struct SymmetricBlocks {
+  std::vector<double> d, u;
+  std::vector<int> urow, ustart;  // urow: 3 × the block row of each upper block
+};
+
+void pack_symmetric(const Eigen::SparseMatrix<double>& A, SymmetricBlocks& s) {
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  const Index nb = A.cols() / 3;
+  s.d.assign(9 * static_cast<std::size_t>(nb), 0.0);
+  s.u.clear();
+  s.urow.clear();
+  s.ustart.assign(static_cast<std::size_t>(nb) + 1, 0);
+  for (Index j = 0; j < nb; ++j) {
+    const int b0 = outer[3 * j], len = outer[3 * j + 1] - b0;
+    for (int k = 0; k < len; k += 3) {
+      const int r = inner[b0 + k];
+      if (r > 3 * j) break;
+      double* dst;
+      if (r == 3 * j) {
+        dst = s.d.data() + 9 * j;
+      } else {
+        s.u.resize(s.u.size() + 9);
+        dst = s.u.data() + s.u.size() - 9;
+        s.urow.push_back(r);
+      }
+      for (int c = 0; c < 3; ++c)
+        for (int q = 0; q < 3; ++q) dst[3 * c + q] = val[b0 + c * len + k + q];
+    }
+    s.ustart[static_cast<std::size_t>(j) + 1] = static_cast<int>(s.urow.size());
+  }
+}
+
+// y = A x from the packed upper triangle: column j's upper block A(i, j) gives y_i += A(i, j) x_j
+// and y_j += A(i, j)ᵀ x_i.
+void symmetric_multiply(const SymmetricBlocks& s, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  const Index nb = static_cast<Index>(s.ustart.size()) - 1;
+  y.setZero(3 * nb);
+  double* yp = y.data();
+  const double* xp = x.data();
+  const int* rows = s.urow.data();
+  for (Index j = 0; j < nb; ++j) {
+    const double x0 = xp[3 * j], x1 = xp[3 * j + 1], x2 = xp[3 * j + 2];
+    const double* m = s.d.data() + 9 * j;
+    double a0 = m[0] * x0 + m[3] * x1 + m[6] * x2;
+    double a1 = m[1] * x0 + m[4] * x1 + m[7] * x2;
+    double a2 = m[2] * x0 + m[5] * x1 + m[8] * x2;
+    for (int q = s.ustart[static_cast<std::size_t>(j)];
+         q < s.ustart[static_cast<std::size_t>(j) + 1]; ++q) {
+      const double* b = s.u.data() + 9 * static_cast<std::size_t>(q);
+      const double* xi = xp + rows[q];
+      double* yi = yp + rows[q];
+      a0 += b[0] * xi[0] + b[1] * xi[1] + b[2] * xi[2];
+      a1 += b[3] * xi[0] + b[4] * xi[1] + b[5] * xi[2];
+      a2 += b[6] * xi[0] + b[7] * xi[1] + b[8] * xi[2];
+      yi[0] += b[0] * x0 + b[3] * x1 + b[6] * x2;
+      yi[1] += b[1] * x0 + b[4] * x1 + b[7] * x2;
+      yi[2] += b[2] * x0 + b[5] * x1 + b[8] * x2;
+    }
+    yp[3 * j] += a0;
+    yp[3 * j + 1] += a1;
+    yp[3 * j + 2] += a2;
+  }
+}
+
 }  // namespace
 
 PcgResult filtered_pcg(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& b,
@@ -101,8 +169,16 @@ PcgResult filtered_pcg(const Eigen::SparseMatrix<double>& A, const Eigen::Vector
   CLOTHMIX_ASSERT(A.rows() == n3 && A.cols() == n3 && n3 % 3 == 0, "system shape");
   const Preconditioner precondition = given ? given : block_jacobi(A);
   const bool blocks = full_blocks(A);
+  // With a given (costlier) preconditioner the CG's products use the packed upper triangle of A
+  // (A symmetric, as documented): half the memory traffic of the bandwidth-bound SpMV for one
+  // packing pass per solve. Kept per thread between solves (no allocation once sized).
+  const bool symmetric = blocks && static_cast<bool>(given);
+  thread_local SymmetricBlocks sym;
+  if (symmetric) pack_symmetric(A, sym);
   const auto multiply = [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
-    if (blocks)
+    if (symmetric)
+      symmetric_multiply(sym, x, y);
+    else if (blocks)
       block_multiply(A, x, y);
     else
       y.noalias() = A * x;
@@ -636,13 +712,18 @@ struct BlockMultigrid::Impl {
   std::vector<int> fine_outer, fine_inner;
   std::vector<int> fine_slot;  // scalar → block value slot of the finest level
   struct Level {
-    Bsr A;                                 // this level's matrix
-    std::vector<int> diag;                 // slot of each diagonal block
-    std::vector<Mat3> dinv;                // block-diagonal inverse
-    double omega = 0;                      // smoothing weight 4 / (3 ρ(D⁻¹A))
-    std::vector<int> agg;                  // aggregate of each block (not on the coarsest)
-    Bsr P0, P, Pt, AP;                     // prolongators, Pᵀ and A P (not on the coarsest)
-    std::vector<int> pt_perm;              // P's blocks in Pt
+    Bsr A;                     // this level's matrix
+    std::vector<int> diag;     // slot of each diagonal block
+    std::vector<Mat3> dinv;    // block-diagonal inverse
+    double omega = 0;          // smoothing weight 4 / (3 ρ(D⁻¹A))
+    std::vector<int> agg;      // aggregate of each block (not on the coarsest)
+    Bsr P0, P, Pt, AP;         // prolongators, Pᵀ and A P (not on the coarsest)
+    std::vector<int> pt_perm;  // P's blocks in Pt
+    // Gauss–Seidel smoother: the strictly upper blocks A(i, j), i < j, of each block column j,
+    // packed (9 values each, column-major) in column order: ustart[j] .. ustart[j + 1].
+    std::vector<int> ustart, urow, uslot;  // urow: 3 × the block row; uslot: the block in A.val
+    std::vector<double> ud;                // the blocks in double, or
+    std::vector<float> uf;                 // in float (MultigridOptions::single_precision)
     mutable Eigen::VectorXd rhs, z, r, t;  // workspace (rhs: the restricted residual)
   };
   std::vector<Level> levels;
@@ -680,10 +761,116 @@ struct BlockMultigrid::Impl {
     return true;
   }
 
+  // One forward Gauss–Seidel sweep from zero on A' = D + L + U for the right-hand side in `res`:
+  // d = (D + L)⁻¹ res, and `res` becomes the residual res − A' d = −U d. Column j's upper blocks
+  // A(i, j) (i < j) give row j's lower part A(j, i) = A(i, j)ᵀ (gathered with the new d_i) and
+  // then row i's upper part (d_j scattered into res_i, i < j: row i's sweep is already done).
+  template <typename T>
+  static void forward_from_zero(const Level& l, const T* u, Eigen::VectorXd& res,
+                                Eigen::VectorXd& d) {
+    const int n = l.A.cols;
+    d.resize(3 * static_cast<Index>(n));
+    double* rp = res.data();
+    double* dp = d.data();
+    const int* rows = l.urow.data();
+    for (int j = 0; j < n; ++j) {
+      const int b = l.ustart[static_cast<std::size_t>(j)],
+                e = l.ustart[static_cast<std::size_t>(j) + 1];
+      double a0 = rp[3 * j], a1 = rp[3 * j + 1], a2 = rp[3 * j + 2];
+      for (int q = b; q < e; ++q) {
+        const T* m = u + 9 * static_cast<std::size_t>(q);
+        const double* ti = dp + rows[q];
+        a0 -= m[0] * ti[0] + m[1] * ti[1] + m[2] * ti[2];
+        a1 -= m[3] * ti[0] + m[4] * ti[1] + m[5] * ti[2];
+        a2 -= m[6] * ti[0] + m[7] * ti[1] + m[8] * ti[2];
+      }
+      const Mat3& di = l.dinv[static_cast<std::size_t>(j)];
+      const double d0 = di(0, 0) * a0 + di(0, 1) * a1 + di(0, 2) * a2;
+      const double d1 = di(1, 0) * a0 + di(1, 1) * a1 + di(1, 2) * a2;
+      const double d2 = di(2, 0) * a0 + di(2, 1) * a1 + di(2, 2) * a2;
+      dp[3 * j] = d0;
+      dp[3 * j + 1] = d1;
+      dp[3 * j + 2] = d2;
+      rp[3 * j] = rp[3 * j + 1] = rp[3 * j + 2] = 0;
+      for (int q = b; q < e; ++q) {
+        const T* m = u + 9 * static_cast<std::size_t>(q);
+        double* ri = rp + rows[q];
+        ri[0] -= m[0] * d0 + m[3] * d1 + m[6] * d2;
+        ri[1] -= m[1] * d0 + m[4] * d1 + m[7] * d2;
+        ri[2] -= m[2] * d0 + m[5] * d1 + m[8] * d2;
+      }
+    }
+  }
+
+  // One backward Gauss–Seidel sweep on A' = D + L + U, in place: z_j = D_j⁻¹ (r_j − Σ_{i<j} A(j, i)
+  // z_i − Σ_{i>j} A(j, i) z_i) for j descending, the first sum with the old z (gathered from
+  // column j's upper blocks, transposed), the second with the new (scattered into `acc` by the
+  // columns done before).
+  template <typename T>
+  static void backward(const Level& l, const T* u, const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+    const int n = l.A.cols;
+    l.t.setZero(3 * static_cast<Index>(n));
+    double* acc = l.t.data();
+    double* zp = z.data();
+    const double* rp = r.data();
+    const int* rows = l.urow.data();
+    for (int j = n - 1; j >= 0; --j) {
+      const int b = l.ustart[static_cast<std::size_t>(j)],
+                e = l.ustart[static_cast<std::size_t>(j) + 1];
+      double a0 = rp[3 * j] - acc[3 * j], a1 = rp[3 * j + 1] - acc[3 * j + 1],
+             a2 = rp[3 * j + 2] - acc[3 * j + 2];
+      for (int q = b; q < e; ++q) {
+        const T* m = u + 9 * static_cast<std::size_t>(q);
+        const double* ti = zp + rows[q];
+        a0 -= m[0] * ti[0] + m[1] * ti[1] + m[2] * ti[2];
+        a1 -= m[3] * ti[0] + m[4] * ti[1] + m[5] * ti[2];
+        a2 -= m[6] * ti[0] + m[7] * ti[1] + m[8] * ti[2];
+      }
+      const Mat3& di = l.dinv[static_cast<std::size_t>(j)];
+      const double d0 = di(0, 0) * a0 + di(0, 1) * a1 + di(0, 2) * a2;
+      const double d1 = di(1, 0) * a0 + di(1, 1) * a1 + di(1, 2) * a2;
+      const double d2 = di(2, 0) * a0 + di(2, 1) * a1 + di(2, 2) * a2;
+      zp[3 * j] = d0;
+      zp[3 * j + 1] = d1;
+      zp[3 * j + 2] = d2;
+      for (int q = b; q < e; ++q) {
+        const T* m = u + 9 * static_cast<std::size_t>(q);
+        double* ai = acc + rows[q];
+        ai[0] += m[0] * d0 + m[3] * d1 + m[6] * d2;
+        ai[1] += m[1] * d0 + m[4] * d1 + m[7] * d2;
+        ai[2] += m[2] * d0 + m[5] * d1 + m[8] * d2;
+      }
+    }
+  }
+
+  template <typename T>
+  void gauss_seidel_cycle(std::size_t k, const T* u, const Eigen::VectorXd& r,
+                          Eigen::VectorXd& z) const {
+    const Level& l = levels[k];
+    l.r = r;
+    forward_from_zero(l, u, l.r, z);
+    for (int s = 1; s < options.smoothing_steps; ++s) {
+      forward_from_zero(l, u, l.r, l.t);  // (l.z may be `z` itself: the output of level k)
+      z += l.t;
+    }
+    const Level& c = levels[k + 1];
+    bsr_multiply_transpose(l.P, l.r, c.rhs);
+    cycle(k + 1, c.rhs, c.z);
+    bsr_multiply_add(l.P, c.z, z);
+    for (int s = 0; s < options.smoothing_steps; ++s) backward(l, u, r, z);
+  }
+
   void cycle(std::size_t k, const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
     const Level& l = levels[k];
     if (k + 1 == levels.size()) {
       z = coarse.solve(r);
+      return;
+    }
+    if (options.smoother == MultigridOptions::Smoother::GaussSeidel) {
+      if (options.single_precision)
+        gauss_seidel_cycle(k, l.uf.data(), r, z);
+      else
+        gauss_seidel_cycle(k, l.ud.data(), r, z);
       return;
     }
     apply_blocks(l.dinv, r, z);
@@ -771,6 +958,19 @@ void BlockMultigrid::analyze(const Eigen::SparseMatrix<double>& A_in) {
     }
     Impl::Level& l = m.levels[k];
     l.agg = std::move(agg);
+    // The strictly upper blocks of every column, for the Gauss–Seidel smoother.
+    l.ustart.assign(static_cast<std::size_t>(n) + 1, 0);
+    l.urow.clear();
+    l.uslot.clear();
+    for (int j = 0; j < n; ++j) {
+      for (int q = l.A.start[static_cast<std::size_t>(j)];
+           q < l.A.start[static_cast<std::size_t>(j) + 1]; ++q)
+        if (l.A.row[static_cast<std::size_t>(q)] < j) {
+          l.urow.push_back(3 * l.A.row[static_cast<std::size_t>(q)]);
+          l.uslot.push_back(q);
+        }
+      l.ustart[static_cast<std::size_t>(j) + 1] = static_cast<int>(l.urow.size());
+    }
     // Tentative prolongator: translations of each aggregate (one identity block per row).
     l.P0.rows = n;
     l.P0.cols = count;
@@ -825,6 +1025,21 @@ bool BlockMultigrid::compute(const Eigen::SparseMatrix<double>& A_in) {
     }
     // ρ(D⁻¹A): a power-iteration estimate with a margin (the damped smoother must converge for
     // the cycle to stay positive definite: ω ρ < 2).
+    if (m.options.smoother == MultigridOptions::Smoother::GaussSeidel) {
+      const std::size_t nu = l.uslot.size();
+      if (m.options.single_precision)
+        l.uf.resize(9 * nu);
+      else
+        l.ud.resize(9 * nu);
+      for (std::size_t q = 0; q < nu; ++q) {
+        const double* b = l.A.val[static_cast<std::size_t>(l.uslot[q])].data();
+        if (m.options.single_precision)
+          for (int t = 0; t < 9; ++t)
+            l.uf[9 * q + static_cast<std::size_t>(t)] = static_cast<float>(b[t]);
+        else
+          std::copy(b, b + 9, l.ud.begin() + static_cast<std::ptrdiff_t>(9 * q));
+      }
+    }
     const double rho = 1.25 * Impl::spectral_radius(l);
     l.omega = 4.0 / (3.0 * rho);
     // Smoothed prolongator P = P0 − ω D⁻¹ A P0.

@@ -247,6 +247,81 @@ TEST(BlockMultigrid, RefactorReusesTheAnalysisAndMatchesAFreshBuild) {
   EXPECT_LT(3 * mgr.report.iterations, jac.report.iterations);
 }
 
+// The Gauss–Seidel smoother (forward before, backward after the coarse correction) keeps the
+// cycle symmetric positive definite, in double and with float32 level blocks, and CG preconditioned
+// by it reaches the direct solution in fewer iterations than with the damped block-Jacobi smoother.
+TEST(BlockMultigrid, GaussSeidelSmootherIsSpdAndBeatsJacobiSmoothing) {
+  Rng rng(51);
+  const auto A = grid_system(28, rng);
+  const Eigen::VectorXd x = random_vector(A.rows(), rng), y = random_vector(A.rows(), rng);
+  const Eigen::VectorXd b = random_vector(A.rows(), rng);
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> direct(A);
+  ASSERT_EQ(direct.info(), Eigen::Success);
+  const Eigen::VectorXd exact = direct.solve(b);
+  const PcgOptions po{1e-8, 5000};
+  int iterations[3] = {0, 0, 0};
+  const MultigridOptions::Smoother kinds[3] = {MultigridOptions::Smoother::Jacobi,
+                                               MultigridOptions::Smoother::GaussSeidel,
+                                               MultigridOptions::Smoother::GaussSeidel};
+  for (int v = 0; v < 3; ++v) {
+    MultigridOptions mo;
+    mo.coarse_vertices = 40;
+    mo.smoother = kinds[v];
+    mo.single_precision = v == 2;
+    BlockMultigrid mg(mo);
+    ASSERT_TRUE(mg.compute(A));
+    ASSERT_GE(mg.levels(), 3);
+    Eigen::VectorXd mx, my, mx_again;
+    mg.apply(x, mx);
+    mg.apply(y, my);
+    mg.apply(x, mx_again);
+    EXPECT_EQ(mx, mx_again);  // a fixed operator, deterministic
+    EXPECT_NEAR(y.dot(mx), x.dot(my), 1e-9 * (std::abs(y.dot(mx)) + 1)) << v;
+    EXPECT_GT(x.dot(mx), 0) << v;
+    EXPECT_GT(y.dot(my), 0) << v;
+    const Preconditioner pre = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+      mg.apply(r, z);
+    };
+    const auto res = filtered_pcg(A, b, Filter{}, po, nullptr, pre);
+    ASSERT_TRUE(res.report.converged) << v;
+    EXPECT_LT((res.x - exact).norm() / exact.norm(), 1e-6) << v;
+    iterations[v] = res.report.iterations;
+  }
+  EXPECT_LT(iterations[1], iterations[0]);
+  // Rounding the level blocks to float changes the preconditioner only slightly.
+  EXPECT_LE(iterations[2], iterations[1] + 2);
+}
+
+// With two sweeps each way the Gauss–Seidel cycle is still symmetric and a stronger
+// preconditioner than with one.
+TEST(BlockMultigrid, MoreGaussSeidelSweepsStaySymmetricAndCutIterations) {
+  Rng rng(52);
+  const auto A = grid_system(24, rng);
+  const Eigen::VectorXd x = random_vector(A.rows(), rng), y = random_vector(A.rows(), rng);
+  const Eigen::VectorXd b = random_vector(A.rows(), rng);
+  const PcgOptions po{1e-8, 5000};
+  int iterations[2] = {0, 0};
+  for (int steps = 1; steps <= 2; ++steps) {
+    MultigridOptions mo;
+    mo.coarse_vertices = 40;
+    mo.smoothing_steps = steps;
+    BlockMultigrid mg(mo);
+    ASSERT_TRUE(mg.compute(A));
+    Eigen::VectorXd mx, my;
+    mg.apply(x, mx);
+    mg.apply(y, my);
+    EXPECT_NEAR(y.dot(mx), x.dot(my), 1e-9 * (std::abs(y.dot(mx)) + 1)) << steps;
+    const Preconditioner pre = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+      mg.apply(r, z);
+    };
+    const auto res = filtered_pcg(A, b, Filter{}, po, nullptr, pre);
+    ASSERT_TRUE(res.report.converged);
+    EXPECT_LT((A * res.x - b).norm() / b.norm(), 1e-6);
+    iterations[steps - 1] = res.report.iterations;
+  }
+  EXPECT_LT(iterations[1], iterations[0]);
+}
+
 // A g × g grid's filter with its first row of vertices pinned, each with a prescribed velocity
 // change.
 Filter first_row_pinned(int g) {
@@ -258,6 +333,29 @@ Filter first_row_pinned(int g) {
     f.z.segment<3>(3 * v) = Vec3(0.5, -0.25, 0.125 * v);
   }
   return f;
+}
+
+// A given preconditioner switches the CG's products to the half-stored (packed upper triangle)
+// SpMV; with the same block-Jacobi operator the solve must match the CSC-product one to rounding,
+// keep the constraints exact, and repeat its bits.
+TEST(FilteredPcg, HalfStoredProductMatchesTheFullProduct) {
+  Rng rng(53);
+  const int g = 18;
+  const auto A = grid_system(g, rng);
+  const Eigen::VectorXd b = random_vector(A.rows(), rng);
+  const Filter f = first_row_pinned(g);
+  const PcgOptions po{1e-9, 5000};
+  const auto full = filtered_pcg(A, b, f, po);  // no preconditioner given: CSC product
+  const Preconditioner jacobi = block_jacobi(A);
+  const auto half = filtered_pcg(A, b, f, po, nullptr, jacobi);
+  const auto again = filtered_pcg(A, b, f, po, nullptr, jacobi);
+  ASSERT_TRUE(full.report.converged);
+  ASSERT_TRUE(half.report.converged);
+  EXPECT_NEAR(half.report.iterations, full.report.iterations, 2);
+  EXPECT_LT((half.x - full.x).norm() / full.x.norm(), 1e-7);
+  EXPECT_EQ(half.x, again.x);
+  for (int v = 0; v < g; ++v) EXPECT_EQ(half.x.segment<3>(3 * v), f.z.segment<3>(3 * v));
+  EXPECT_LT((A * half.x - b).segment(3 * g, A.rows() - 3 * g).norm() / b.norm(), 1e-6);
 }
 
 TEST(BlockMultigrid, FilteredSolveKeepsConstraintsExact) {

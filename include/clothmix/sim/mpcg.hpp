@@ -50,14 +50,34 @@ struct MultigridOptions {
   int coarse_vertices = 300;  ///< coarsen until a level has at most this many 3×3 blocks, then
                               ///< solve it by sparse Cholesky
   int max_levels = 6;         ///< at most this many levels (the last one solved directly)
-  int smoothing_steps = 1;    ///< damped block-Jacobi sweeps before and after the coarse correction
+  int smoothing_steps = 1;    ///< smoothing sweeps before and after the coarse correction
+  /// The smoother of every level but the coarsest.
+  enum class Smoother {
+    /// Damped block-Jacobi, z += ω D⁻¹ (r − A z): a residual (one read of the level matrix) per
+    /// sweep, so a V-cycle reads the fine matrix twice (the pre-sweep from zero is free).
+    Jacobi,
+    /// Block Gauss–Seidel in vertex order, forward before the coarse correction and backward
+    /// after it (so the cycle stays symmetric). The level matrix is kept as its strictly upper
+    /// block triangle (packed, the diagonal apart): the forward sweep from zero also yields the
+    /// residual r − A z = −U z by scattering the blocks it has just read, and the backward sweep
+    /// gathers with Lᵀ = U and scatters with U, so each sweep reads the matrix half once and a
+    /// V-cycle reads the fine matrix once in all.
+    GaussSeidel,
+  };
+  Smoother smoother = Smoother::GaussSeidel;
+  /// Gauss–Seidel only: keep the packed off-diagonal blocks in float32 (the diagonal inverses,
+  /// vectors and sums stay double). Halves the memory traffic of the bandwidth-bound sweeps; the
+  /// cycle is then the exact symmetric Gauss–Seidel V-cycle of the matrix D + L_f + U_f with
+  /// rounded off-diagonal blocks, still a fixed SPD operator (M + Mᵀ − A' = D).
+  bool single_precision = true;
 };
 
 /// A smoothed-aggregation algebraic multigrid V-cycle for 3N × 3N SPD matrices with 3×3 block
 /// structure (Vaněk, Mandel & Brezina 1996): greedy aggregation of the block graph, translations as
 /// the near-null space (one 3×3 identity block per aggregate), prolongator smoothed by one damped
 /// block-Jacobi step P = (I − ω D⁻¹A) P₀ with ω = 4 / (3 ρ(D⁻¹A)), Galerkin coarse matrices PᵀAP,
-/// symmetric damped block-Jacobi smoothing and a sparse Cholesky solve on the coarsest level. The
+/// symmetric smoothing (`MultigridOptions::smoother`: forward / backward block Gauss–Seidel by
+/// default, or damped block-Jacobi) and a sparse Cholesky solve on the coarsest level. The
 /// cycle is a fixed symmetric positive-definite operator, so it preconditions CG. Cost per cycle
 /// and per compute() are linear in N (block Gustavson products into fixed patterns); the iteration
 /// count of the preconditioned CG stays nearly constant with resolution. Deterministic (no threads,
@@ -91,7 +111,9 @@ class BlockMultigrid {
 
 /// Solves the filtered system, preconditioned by `precondition` (block-Jacobi of A when empty). `A`
 /// is 3N × 3N symmetric (full storage), positive definite on the free subspace. `guess` (3N,
-/// optional) warm-starts the free components: x0 = z + S guess.
+/// optional) warm-starts the free components: x0 = z + S guess. With a given preconditioner and A
+/// in the cloth systems' full 3×3-block layout, the products use a per-solve packed copy of A's
+/// diagonal and upper blocks (half the memory traffic; per-thread buffers kept between solves).
 PcgResult filtered_pcg(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& b,
                        const Filter& filter, const PcgOptions& options = {},
                        const Eigen::VectorXd* guess = nullptr,

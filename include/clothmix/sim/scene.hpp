@@ -81,9 +81,10 @@ struct Wind {
 };
 
 enum class PreconditionerType {
-  /// Chosen by mesh size (the default): block-Jacobi below `kMultigridFromVertices` vertices,
-  /// multigrid from there on (measured crossover: at 64×64 block-Jacobi is ~2× faster per
-  /// frame, at 128×128 multigrid is ~2.5× faster; docs/simulation.md).
+  /// Chosen by mesh size (the default): symmetric Gauss–Seidel below `kMultigridFromVertices`
+  /// vertices, multigrid from there on (measured: at 64×64 SGS is ~1.3× faster per frame; at
+  /// 128×128 multigrid wins on the flag and the drop and keeps the drop's strain lower;
+  /// docs/simulation.md, "Growth with resolution").
   Auto,
   BlockJacobi,         ///< 3×3 block-Jacobi (Baraff–Witkin's diagonal, per vertex; the fastest
                        ///< per frame up to 64×64 on the shipped scenes)
@@ -102,8 +103,10 @@ enum class PreconditionerType {
 /// Vertex count from which `PreconditionerType::Auto` picks multigrid.
 inline constexpr Index kMultigridFromVertices = 9000;
 
-/// The preconditioner actually used for a mesh of `vertices` vertices: `Auto` resolved, any
-/// other choice unchanged.
+/// The preconditioner actually used for a mesh of `vertices` vertices: `Auto` resolved ("sgs"
+/// below `kMultigridFromVertices`, multigrid from there on), any other choice unchanged. Measured
+/// 2026-12-18 (docs/simulation.md): "sgs" is faster at 64×64 and at 96×96 (but with a higher
+/// p99 strain there), multigrid faster at 128×128 on the flag and the drop.
 constexpr PreconditionerType resolve_preconditioner(PreconditionerType chosen, Index vertices) {
   if (chosen != PreconditionerType::Auto) return chosen;
   return vertices >= kMultigridFromVertices ? PreconditionerType::Multigrid
