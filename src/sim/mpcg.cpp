@@ -761,6 +761,39 @@ struct BlockMultigrid::Impl {
     return true;
   }
 
+  // Row j of a sweep: d = D_j⁻¹ (a − Σ_q U_qᵀ v_{rows[q]}) over column j's upper blocks q ∈ [b, e)
+  // (3×3, column-major in `u`), i.e. the lower part of row j applied to v.
+  template <typename T>
+  static Vec3 solve_row(const Level& l, const T* u, int j, int b, int e, const double* v, double a0,
+                        double a1, double a2) {
+    const int* rows = l.urow.data();
+    for (int q = b; q < e; ++q) {
+      const T* m = u + 9 * static_cast<std::size_t>(q);
+      const double* ti = v + rows[q];
+      a0 -= m[0] * ti[0] + m[1] * ti[1] + m[2] * ti[2];
+      a1 -= m[3] * ti[0] + m[4] * ti[1] + m[5] * ti[2];
+      a2 -= m[6] * ti[0] + m[7] * ti[1] + m[8] * ti[2];
+    }
+    const Mat3& di = l.dinv[static_cast<std::size_t>(j)];
+    return Vec3(di(0, 0) * a0 + di(0, 1) * a1 + di(0, 2) * a2,
+                di(1, 0) * a0 + di(1, 1) * a1 + di(1, 2) * a2,
+                di(2, 0) * a0 + di(2, 1) * a1 + di(2, 2) * a2);
+  }
+  // out_{rows[q]} += sign · U_q d over column j's upper blocks q ∈ [b, e).
+  template <typename T>
+  static void scatter_column(const Level& l, const T* u, int b, int e, const Vec3& d, double sign,
+                             double* out) {
+    const int* rows = l.urow.data();
+    const double d0 = sign * d(0), d1 = sign * d(1), d2 = sign * d(2);
+    for (int q = b; q < e; ++q) {
+      const T* m = u + 9 * static_cast<std::size_t>(q);
+      double* oi = out + rows[q];
+      oi[0] += m[0] * d0 + m[3] * d1 + m[6] * d2;
+      oi[1] += m[1] * d0 + m[4] * d1 + m[7] * d2;
+      oi[2] += m[2] * d0 + m[5] * d1 + m[8] * d2;
+    }
+  }
+
   // One forward Gauss–Seidel sweep from zero on A' = D + L + U for the right-hand side in `res`:
   // d = (D + L)⁻¹ res, and `res` becomes the residual res − A' d = −U d. Column j's upper blocks
   // A(i, j) (i < j) give row j's lower part A(j, i) = A(i, j)ᵀ (gathered with the new d_i) and
@@ -772,33 +805,15 @@ struct BlockMultigrid::Impl {
     d.resize(3 * static_cast<Index>(n));
     double* rp = res.data();
     double* dp = d.data();
-    const int* rows = l.urow.data();
     for (int j = 0; j < n; ++j) {
       const int b = l.ustart[static_cast<std::size_t>(j)],
                 e = l.ustart[static_cast<std::size_t>(j) + 1];
-      double a0 = rp[3 * j], a1 = rp[3 * j + 1], a2 = rp[3 * j + 2];
-      for (int q = b; q < e; ++q) {
-        const T* m = u + 9 * static_cast<std::size_t>(q);
-        const double* ti = dp + rows[q];
-        a0 -= m[0] * ti[0] + m[1] * ti[1] + m[2] * ti[2];
-        a1 -= m[3] * ti[0] + m[4] * ti[1] + m[5] * ti[2];
-        a2 -= m[6] * ti[0] + m[7] * ti[1] + m[8] * ti[2];
-      }
-      const Mat3& di = l.dinv[static_cast<std::size_t>(j)];
-      const double d0 = di(0, 0) * a0 + di(0, 1) * a1 + di(0, 2) * a2;
-      const double d1 = di(1, 0) * a0 + di(1, 1) * a1 + di(1, 2) * a2;
-      const double d2 = di(2, 0) * a0 + di(2, 1) * a1 + di(2, 2) * a2;
-      dp[3 * j] = d0;
-      dp[3 * j + 1] = d1;
-      dp[3 * j + 2] = d2;
+      const Vec3 dj = solve_row(l, u, j, b, e, dp, rp[3 * j], rp[3 * j + 1], rp[3 * j + 2]);
+      dp[3 * j] = dj(0);
+      dp[3 * j + 1] = dj(1);
+      dp[3 * j + 2] = dj(2);
       rp[3 * j] = rp[3 * j + 1] = rp[3 * j + 2] = 0;
-      for (int q = b; q < e; ++q) {
-        const T* m = u + 9 * static_cast<std::size_t>(q);
-        double* ri = rp + rows[q];
-        ri[0] -= m[0] * d0 + m[3] * d1 + m[6] * d2;
-        ri[1] -= m[1] * d0 + m[4] * d1 + m[7] * d2;
-        ri[2] -= m[2] * d0 + m[5] * d1 + m[8] * d2;
-      }
+      scatter_column(l, u, b, e, dj, -1.0, rp);
     }
   }
 
@@ -813,33 +828,15 @@ struct BlockMultigrid::Impl {
     double* acc = l.t.data();
     double* zp = z.data();
     const double* rp = r.data();
-    const int* rows = l.urow.data();
     for (int j = n - 1; j >= 0; --j) {
       const int b = l.ustart[static_cast<std::size_t>(j)],
                 e = l.ustart[static_cast<std::size_t>(j) + 1];
-      double a0 = rp[3 * j] - acc[3 * j], a1 = rp[3 * j + 1] - acc[3 * j + 1],
-             a2 = rp[3 * j + 2] - acc[3 * j + 2];
-      for (int q = b; q < e; ++q) {
-        const T* m = u + 9 * static_cast<std::size_t>(q);
-        const double* ti = zp + rows[q];
-        a0 -= m[0] * ti[0] + m[1] * ti[1] + m[2] * ti[2];
-        a1 -= m[3] * ti[0] + m[4] * ti[1] + m[5] * ti[2];
-        a2 -= m[6] * ti[0] + m[7] * ti[1] + m[8] * ti[2];
-      }
-      const Mat3& di = l.dinv[static_cast<std::size_t>(j)];
-      const double d0 = di(0, 0) * a0 + di(0, 1) * a1 + di(0, 2) * a2;
-      const double d1 = di(1, 0) * a0 + di(1, 1) * a1 + di(1, 2) * a2;
-      const double d2 = di(2, 0) * a0 + di(2, 1) * a1 + di(2, 2) * a2;
-      zp[3 * j] = d0;
-      zp[3 * j + 1] = d1;
-      zp[3 * j + 2] = d2;
-      for (int q = b; q < e; ++q) {
-        const T* m = u + 9 * static_cast<std::size_t>(q);
-        double* ai = acc + rows[q];
-        ai[0] += m[0] * d0 + m[3] * d1 + m[6] * d2;
-        ai[1] += m[1] * d0 + m[4] * d1 + m[7] * d2;
-        ai[2] += m[2] * d0 + m[5] * d1 + m[8] * d2;
-      }
+      const Vec3 zj = solve_row(l, u, j, b, e, zp, rp[3 * j] - acc[3 * j],
+                                rp[3 * j + 1] - acc[3 * j + 1], rp[3 * j + 2] - acc[3 * j + 2]);
+      zp[3 * j] = zj(0);
+      zp[3 * j + 1] = zj(1);
+      zp[3 * j + 2] = zj(2);
+      scatter_column(l, u, b, e, zj, 1.0, acc);
     }
   }
 
