@@ -92,6 +92,23 @@ void block_multiply(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd&
   }
 }
 
+// One row of a block Gauss–Seidel sweep: D⁻¹ (a − Σ_k B_kᵀ v_{rows[k]}) over `n` packed 3×3 blocks
+// B_k (9 values each, column-major, so output c of B_kᵀ v reads 3 contiguous values). Shared by
+// the SGS preconditioner and the multigrid smoother.
+template <typename T>
+Vec3 gauss_seidel_row(const T* blk, const int* rows, int n, const double* v, const Mat3& dinv,
+                      double a0, double a1, double a2) {
+  for (int k = 0; k < n; ++k, blk += 9) {
+    const double* ti = v + rows[k];
+    a0 -= blk[0] * ti[0] + blk[1] * ti[1] + blk[2] * ti[2];
+    a1 -= blk[3] * ti[0] + blk[4] * ti[1] + blk[5] * ti[2];
+    a2 -= blk[6] * ti[0] + blk[7] * ti[1] + blk[8] * ti[2];
+  }
+  return Vec3(dinv(0, 0) * a0 + dinv(0, 1) * a1 + dinv(0, 2) * a2,
+              dinv(1, 0) * a0 + dinv(1, 1) * a1 + dinv(1, 2) * a2,
+              dinv(2, 0) * a0 + dinv(2, 1) * a1 + dinv(2, 2) * a2);
+}
+
 // A full-block symmetric matrix kept as its diagonal blocks and its strictly upper blocks (9
 // values each, column-major), packed by block column: a product reads half of the matrix.
 struct SymmetricBlocks {
@@ -320,19 +337,13 @@ PcgResult SgsPcg::solve(const Eigen::SparseMatrix<double>& A, const Eigen::Vecto
     }
     upper_start_[static_cast<std::size_t>(jj) + 1] = static_cast<int>(upper_rows_.size());
   }
-  const auto gather = [](const double* blk, const int* rows, int n, const double* t,
-                         double acc[3]) {
-    for (int k = 0; k < n; ++k, blk += 9) {
-      const double* ti = t + rows[k];
-      acc[0] -= blk[0] * ti[0] + blk[1] * ti[1] + blk[2] * ti[2];
-      acc[1] -= blk[3] * ti[0] + blk[4] * ti[1] + blk[5] * ti[2];
-      acc[2] -= blk[6] * ti[0] + blk[7] * ti[1] + blk[8] * ti[2];
-    }
-  };
-  const auto finish = [&](Index j, const double acc[3], double* out) {
-    const Mat3& m = dinv_[static_cast<std::size_t>(j)];
-    for (int r = 0; r < 3; ++r)
-      out[3 * j + r] = m(r, 0) * acc[0] + m(r, 1) * acc[1] + m(r, 2) * acc[2];
+  const auto row = [&](Index j, const double* blk, const int* rows, int n, const double* ip,
+                       double* op) {
+    const Vec3 o = gauss_seidel_row(blk, rows, n, op, dinv_[static_cast<std::size_t>(j)], ip[3 * j],
+                                    ip[3 * j + 1], ip[3 * j + 2]);
+    op[3 * j] = o(0);
+    op[3 * j + 1] = o(1);
+    op[3 * j + 2] = o(2);
   };
   // out = (D̃ + L̃)⁻¹ in (forward).
   const auto forward = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
@@ -344,11 +355,9 @@ PcgResult SgsPcg::solve(const Eigen::SparseMatrix<double>& A, const Eigen::Vecto
     for (Index j = 0; j < nb; ++j) {
       const int n =
           lower_start_[static_cast<std::size_t>(j) + 1] - lower_start_[static_cast<std::size_t>(j)];
-      double acc[3] = {ip[3 * j], ip[3 * j + 1], ip[3 * j + 2]};
-      gather(blk, rows, n, op, acc);
+      row(j, blk, rows, n, ip, op);
       blk += 9 * n;
       rows += n;
-      finish(j, acc, op);
     }
   };
   // out = (D̃ + L̃ᵀ)⁻¹ in (backward).
@@ -362,11 +371,9 @@ PcgResult SgsPcg::solve(const Eigen::SparseMatrix<double>& A, const Eigen::Vecto
       const Index j = nb - 1 - jj;
       const int n = upper_start_[static_cast<std::size_t>(jj) + 1] -
                     upper_start_[static_cast<std::size_t>(jj)];
-      double acc[3] = {ip[3 * j], ip[3 * j + 1], ip[3 * j + 2]};
-      gather(blk, rows, n, op, acc);
+      row(j, blk, rows, n, ip, op);
       blk += 9 * n;
       rows += n;
-      finish(j, acc, op);
     }
   };
   // out = D̃ in.
@@ -762,22 +769,12 @@ struct BlockMultigrid::Impl {
   }
 
   // Row j of a sweep: d = D_j⁻¹ (a − Σ_q U_qᵀ v_{rows[q]}) over column j's upper blocks q ∈ [b, e)
-  // (3×3, column-major in `u`), i.e. the lower part of row j applied to v.
+  // (the lower part of row j applied to v).
   template <typename T>
   static Vec3 solve_row(const Level& l, const T* u, int j, int b, int e, const double* v, double a0,
                         double a1, double a2) {
-    const int* rows = l.urow.data();
-    for (int q = b; q < e; ++q) {
-      const T* m = u + 9 * static_cast<std::size_t>(q);
-      const double* ti = v + rows[q];
-      a0 -= m[0] * ti[0] + m[1] * ti[1] + m[2] * ti[2];
-      a1 -= m[3] * ti[0] + m[4] * ti[1] + m[5] * ti[2];
-      a2 -= m[6] * ti[0] + m[7] * ti[1] + m[8] * ti[2];
-    }
-    const Mat3& di = l.dinv[static_cast<std::size_t>(j)];
-    return Vec3(di(0, 0) * a0 + di(0, 1) * a1 + di(0, 2) * a2,
-                di(1, 0) * a0 + di(1, 1) * a1 + di(1, 2) * a2,
-                di(2, 0) * a0 + di(2, 1) * a1 + di(2, 2) * a2);
+    return gauss_seidel_row(u + 9 * static_cast<std::size_t>(b), l.urow.data() + b, e - b, v,
+                            l.dinv[static_cast<std::size_t>(j)], a0, a1, a2);
   }
   // out_{rows[q]} += sign · U_q d over column j's upper blocks q ∈ [b, e).
   template <typename T>
@@ -1020,8 +1017,7 @@ bool BlockMultigrid::compute(const Eigen::SparseMatrix<double>& A_in) {
       m.ready = m.coarse.info() == Eigen::Success;
       return m.ready;
     }
-    // ρ(D⁻¹A): a power-iteration estimate with a margin (the damped smoother must converge for
-    // the cycle to stay positive definite: ω ρ < 2).
+    // The Gauss–Seidel smoother's copy of the upper blocks (in float with single_precision).
     if (m.options.smoother == MultigridOptions::Smoother::GaussSeidel) {
       const std::size_t nu = l.uslot.size();
       if (m.options.single_precision)
@@ -1037,6 +1033,8 @@ bool BlockMultigrid::compute(const Eigen::SparseMatrix<double>& A_in) {
           std::copy(b, b + 9, l.ud.begin() + static_cast<std::ptrdiff_t>(9 * q));
       }
     }
+    // ρ(D⁻¹A): a power-iteration estimate with a margin (the damped smoother must converge for
+    // the cycle to stay positive definite: ω ρ < 2; ω also smooths the prolongator below).
     const double rho = 1.25 * Impl::spectral_radius(l);
     l.omega = 4.0 / (3.0 * rho);
     // Smoothed prolongator P = P0 − ω D⁻¹ A P0.

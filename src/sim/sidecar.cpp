@@ -128,11 +128,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
     frames.push_back(std::move(fj));
     total_self_pairs += f.self_collision_pairs;
     total_retries += f.retries;
-    total_causes.unstable += f.retry_causes.unstable;
-    total_causes.cg += f.retry_causes.cg;
-    total_causes.strain += f.retry_causes.strain;
-    total_causes.collider += f.retry_causes.collider;
-    total_causes.self_collision += f.retry_causes.self_collision;
+    total_causes += f.retry_causes;
     min_self = std::min(min_self, f.min_self_distance);
     total_steps += f.steps;
     total_cg += f.cg_iterations;

@@ -62,15 +62,13 @@ struct ClothSimulator::Impl {
     if (!self || !r.finite) return sc;
     sc = self->resolve(x_prev, r.x, r.v, h, scene.colliders);
     const double limit = std::max(2 * scene.solver.self_thickness, 0.01);
-    if (sc.max_correction > limit && r.problem.empty()) {
-      r.acceptable = false;
+    if (sc.max_correction > limit && r.acceptable()) {
       r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
       r.kind = detail::StepProblem::SelfCollision;
     }
-    if (sc.corrections > 0 && r.problem.empty()) {
+    if (sc.corrections > 0 && r.acceptable()) {
       const double strain = system.max_strain(r.x);
       if (strain > scene.material.max_strain) {
-        r.acceptable = false;
         r.problem = fmt::format("edge strain {:.1f}% above the limit {:.1f}% after self-collision",
                                 100 * strain, 100 * scene.material.max_strain);
         r.kind = detail::StepProblem::Strain;
@@ -119,7 +117,7 @@ ClothSimulator::StepReport ClothSimulator::step_once(double h) {
   out.cg_iterations = r.cg_iterations;
   out.cg_converged = r.cg_converged;
   s.resolve_self(s.x, r, h);
-  out.acceptable = r.acceptable;
+  out.acceptable = r.acceptable();
   out.problem = r.problem;
   s.take(r);
   s.t += h;
@@ -148,9 +146,9 @@ FrameStats ClothSimulator::step() {
     const bool floor_ok = depth >= max_depth && !fatal && r.cg_converged;
     // A step the system already rejects is redone whatever the pass does (its result is
     // discarded): the pass runs only on a step that can be kept.
-    const int self_pairs = r.acceptable || floor_ok ? s.resolve_self(x0, r, h).pairs : 0;
-    if (r.acceptable || floor_ok) {
-      if (r.acceptable) s.accel = r.dv / h;
+    const int self_pairs = r.acceptable() || floor_ok ? s.resolve_self(x0, r, h).pairs : 0;
+    if (r.acceptable() || floor_ok) {
+      if (r.acceptable()) s.accel = r.dv / h;
       st.self_collision_pairs += self_pairs;
       s.take(r);
       s.t = t0 + h;

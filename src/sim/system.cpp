@@ -592,7 +592,6 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     out.problem = fmt::format("a vertex went {:.3g} m into a collider", -deepest);
     out.kind = StepProblem::Collider;
   }
-  out.acceptable = out.problem.empty();
   out.dv = std::move(sol.x);
   return out;
 }

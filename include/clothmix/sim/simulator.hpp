@@ -27,6 +27,15 @@ struct RetryCauses {
   int strain = 0;    ///< an edge above material.max_strain (also after the self-collision pass)
   int collider = 0;  ///< a vertex deeper than max(2 · thickness, 1 cm) inside a collider
   int self_collision = 0;  ///< the self-collision pass moved a vertex back too far
+
+  RetryCauses& operator+=(const RetryCauses& o) {
+    unstable += o.unstable;
+    cg += o.cg;
+    strain += o.strain;
+    collider += o.collider;
+    self_collision += o.self_collision;
+    return *this;
+  }
 };
 
 /// Statistics of one output frame (frame 0, the initial pose, has zero steps).

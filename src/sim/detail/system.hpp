@@ -36,9 +36,9 @@ struct StepOutcome {
   bool cg_converged = false;
   bool finite = true;
   bool too_fast = false;
-  bool acceptable = false;
-  std::string problem;
-  StepProblem kind = StepProblem::None;
+  StepProblem kind = StepProblem::None;  // the first check that failed
+  std::string problem;                   // why, for messages (empty when acceptable)
+  bool acceptable() const { return kind == StepProblem::None; }
 };
 
 class ClothSystem {
