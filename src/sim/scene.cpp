@@ -499,10 +499,12 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     so.self_thickness = sr.number_or("self_thickness", so.self_thickness, 1e-5, 1);
     so.self_friction = sr.number_or("self_friction", so.self_friction, 0, 10);
     so.self_sweeps = static_cast<int>(sr.integer_or("self_sweeps", so.self_sweeps, 1, 1000));
+    so.self_strain_check = sr.boolean_or("self_strain_check", so.self_strain_check);
     sr.finish(
         "cg_tolerance, cg_max_iterations, max_halvings, thickness, max_speed, "
         "preconditioner, refactor_interval, refactor_iterations, strain_limit_sweeps, "
-        "limiter_held_weight, self_collision, self_thickness, self_friction, self_sweeps");
+        "limiter_held_weight, self_collision, self_thickness, self_friction, self_sweeps, "
+        "self_strain_check");
   }
 
   top.finish(

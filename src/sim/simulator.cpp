@@ -66,7 +66,7 @@ struct ClothSimulator::Impl {
       r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
       r.kind = detail::StepProblem::SelfCollision;
     }
-    if (sc.corrections > 0 && r.acceptable()) {
+    if (scene.solver.self_strain_check && sc.corrections > 0 && r.acceptable()) {
       const double strain = system.max_strain(r.x);
       if (strain > scene.material.max_strain) {
         r.problem = fmt::format("edge strain {:.1f}% above the limit {:.1f}% after self-collision",

@@ -140,6 +140,11 @@ TEST(Scene, SelfCollisionKeys) {
   EXPECT_EQ(s.solver.self_thickness, 0.004);
   EXPECT_EQ(s.solver.self_friction, 0.2);
   EXPECT_EQ(s.solver.self_sweeps, 5);
+  EXPECT_FALSE(s.solver.self_strain_check);
+  EXPECT_TRUE(parse_scene(std::string(kMinimal) + "[solver]\nself_collision = true\n"
+                                                  "self_strain_check = true\n",
+                          "self.toml")
+                  .solver.self_strain_check);
   EXPECT_FALSE(parse_scene(kMinimal, "min.toml").solver.self_collision);
   const InputError e =
       parse_error(std::string(kMinimal) + "[solver]\nself_collision = true\nself_thickness = 0\n");

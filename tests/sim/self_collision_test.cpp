@@ -142,6 +142,7 @@ Scene vertex_on_a_face(double max_strain) {
   s.pins.push_back(PinSet{{0, 1, 2}, {}});
   s.frames = 2;
   s.solver.self_collision = true;
+  s.solver.self_strain_check = true;
   s.material.max_strain = max_strain;
   return s;
 }
@@ -156,6 +157,11 @@ TEST(SelfCollision, StepIsRejectedWhenThePassLeavesAnEdgeOverTheStrainBound) {
   ClothSimulator loose(vertex_on_a_face(0.5));
   const auto r2 = loose.step_once(1e-3);
   EXPECT_TRUE(r2.acceptable) << r2.problem;
+  // The check is an option: without it the same step is kept.
+  Scene unchecked = vertex_on_a_face(0.10);
+  unchecked.solver.self_strain_check = false;
+  ClothSimulator off(unchecked);
+  EXPECT_TRUE(off.step_once(1e-3).acceptable);
 }
 
 TEST(SelfCollision, FoldingSheetKeepsItsLayersApart) {
@@ -200,11 +206,13 @@ double max_edge_strain(const Scene& s, const SimResult& r) {
 // Issue 3's bound (max edge strain < 10 %) for a scene that folds onto itself, with the layers
 // kept apart. 40 × 40: at 24 × 24 and 32 × 32 the sheet does not fold onto itself within 48 frames
 // (no pair corrected; the maxima there come from the impact on the sphere), at 40 × 40 the pass
-// corrects pairs from frame 7 on. Without the simulator's strain check after the pass it fails
-// (max 13.4 %: the pass re-stretches edges the limiter brought back into the band; 32.6 % before
-// the SGS preconditioner), docs/simulation.md "Edge strain with self-collision".
+// corrects pairs from frame 7 on. The bound needs `solver.self_strain_check` (off by default, as
+// it can halve every step in a tight pile): without it this fails (max 13.4 %: the pass
+// re-stretches edges the limiter brought back into the band; 32.6 % before the SGS
+// preconditioner), docs/simulation.md "Edge strain with self-collision".
 TEST(SelfCollision, DrapeOntoItselfKeepsEdgeStrainBelowTenPercent) {
-  const Scene s = small_drape_self(40, 48);
+  Scene s = small_drape_self(40, 48);
+  s.solver.self_strain_check = true;
   const SimResult r = simulate(s);
   ASSERT_EQ(r.motion.X.cols(), s.frames);
   long pairs = 0;
