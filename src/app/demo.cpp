@@ -389,11 +389,20 @@ std::vector<std::string> findings(const std::vector<RunRecord>& runs) {
       }
     }
     const double below = -std::min(m.min_height, 0.0);
+    // Within half a millimetre it is on the ground (a mix of two drapes lying on it ends a
+    // fraction of a millimetre either side: float32 caches, truncated decomposition); within a
+    // centimetre the height gets a decimal.
+    const double height_mm = 1000 * std::abs(m.min_height);
+    const std::string lowest = height_mm < 0.5
+                                   ? std::string("on the ground")
+                                   : fmt::format("{} mm {} the ground",
+                                                 height_mm < 10 ? fmt::format("{:.1f}", height_mm)
+                                                                : fmt::format("{:.0f}", height_mm),
+                                                 m.min_height >= 0 ? "above" : "BELOW");
     out.push_back(fmt::format(
-        "{}: largest stretch {:.2f}% (the inputs: {}), compression {:.1f}%, lowest point {:.0f} mm "
-        "{} the ground{}; RMS to {}. {}",
-        what, 100 * m.max_stretch, inputs, 100 * m.max_compression, 1000 * std::abs(m.min_height),
-        m.min_height >= 0 ? "above" : "BELOW",
+        "{}: largest stretch {:.2f}% (the inputs: {}), compression {:.1f}%, lowest point {}{}; "
+        "RMS to {}. {}",
+        what, 100 * m.max_stretch, inputs, 100 * m.max_compression, lowest,
         below > 0.001 ? fmt::format(" (the mix PENETRATES the ground by {:.0f} mm)", 1000 * below)
                       : "",
         rms,

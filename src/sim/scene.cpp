@@ -495,6 +495,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     so.strain_limit_sweeps =
         static_cast<int>(sr.integer_or("strain_limit_sweeps", so.strain_limit_sweeps, 0, 1000));
     so.limiter_held_weight = sr.number_or("limiter_held_weight", so.limiter_held_weight, 0, 1);
+    so.static_friction_speed =
+        sr.number_or("static_friction_speed", so.static_friction_speed, 1e-9, 1);
     so.self_collision = sr.boolean_or("self_collision", so.self_collision);
     so.self_thickness = sr.number_or("self_thickness", so.self_thickness, 1e-5, 1);
     so.self_friction = sr.number_or("self_friction", so.self_friction, 0, 10);
@@ -503,7 +505,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     sr.finish(
         "cg_tolerance, cg_max_iterations, max_halvings, thickness, max_speed, "
         "preconditioner, refactor_interval, refactor_iterations, strain_limit_sweeps, "
-        "limiter_held_weight, self_collision, self_thickness, self_friction, self_sweeps, "
+        "limiter_held_weight, static_friction_speed, self_collision, self_thickness, "
+        "self_friction, self_sweeps, "
         "self_strain_check");
   }
 

@@ -89,6 +89,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                  {"max_speed", s.max_speed},
                  {"strain_limit_sweeps", s.strain_limit_sweeps},
                  {"limiter_held_weight", s.limiter_held_weight},
+                 {"static_friction_speed", s.static_friction_speed},
                  {"self_collision", s.self_collision}};
   if (s.self_collision) {
     j["solver"]["self_thickness"] = s.self_thickness;

@@ -28,7 +28,8 @@ struct ClothSimulator::Impl {
   Points x, v;
   double t = 0;
   int frame = 0;
-  std::vector<char> state;           // detail::ContactState per vertex (released, sticking)
+  std::vector<char> state;           // detail::ContactState per vertex (released)
+  Eigen::VectorXd normal_force;      // contact force per vertex at the last step's end (N)
   Eigen::VectorXd accel;             // last Δv / h, warm start of the next CG
   std::optional<SelfCollider> self;  // with solver.self_collision
 
@@ -81,6 +82,7 @@ struct ClothSimulator::Impl {
     x = std::move(r.x);
     v = std::move(r.v);
     state = std::move(r.state);
+    normal_force = std::move(r.normal_force);
   }
 };
 
@@ -112,7 +114,7 @@ FrameStats ClothSimulator::current_stats() const {
 
 ClothSimulator::StepReport ClothSimulator::step_once(double h) {
   Impl& s = *impl_;
-  auto r = s.system.step(s.x, s.v, s.t, h, s.state);
+  auto r = s.system.step(s.x, s.v, s.t, h, s.state, &s.normal_force);
   StepReport out;
   out.cg_iterations = r.cg_iterations;
   out.cg_converged = r.cg_converged;
@@ -137,8 +139,10 @@ FrameStats ClothSimulator::step() {
     const Points x0 = s.x, v0 = s.v;
     const double t0 = s.t;
     const auto state0 = s.state;
+    const Eigen::VectorXd normal_force0 = s.normal_force;
     const Eigen::VectorXd guess = s.accel.size() ? Eigen::VectorXd(s.accel * h) : Eigen::VectorXd();
-    auto r = s.system.step(s.x, s.v, s.t, h, s.state, s.accel.size() ? &guess : nullptr);
+    auto r = s.system.step(s.x, s.v, s.t, h, s.state, &s.normal_force,
+                           s.accel.size() ? &guess : nullptr);
     st.cg_iterations += r.cg_iterations;
     const bool fatal = !r.finite || r.too_fast;
     // At the smallest step a converged, finite step is kept even with strain or contact slightly
@@ -182,6 +186,7 @@ FrameStats ClothSimulator::step() {
     s.v = v0;
     s.t = t0;
     s.state = state0;
+    s.normal_force = normal_force0;
     advance(0.5 * h, depth + 1);
     advance(0.5 * h, depth + 1);
   };

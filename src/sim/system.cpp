@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 
@@ -390,15 +391,6 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
       const Vec3 nrm = best_n;
       const double vn = v.col(i).dot(nrm);
       const double target_vn = (thick - best_d) / h;
-      if (state[static_cast<std::size_t>(i)] == kSticking) {
-        // Static friction: the whole velocity is prescribed — the normal part lands the vertex
-        // at the thickness, the tangential part stops it (the collider does not move).
-        flt.s[static_cast<std::size_t>(i)].setZero();
-        flt.z.segment<3>(3 * i) = target_vn * nrm - v.col(i);
-        if (contact_of) (*contact_of)[static_cast<std::size_t>(i)] = best;
-        if (contact_normal) (*contact_normal)[static_cast<std::size_t>(i)] = nrm;
-        continue;
-      }
       flt.s[static_cast<std::size_t>(i)] = Mat3::Identity() - nrm * nrm.transpose();
       // Exact for axis-aligned normals (the ground): zero the component instead of subtracting.
       for (int a = 0; a < 3; ++a) {
@@ -422,7 +414,8 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
 }
 
 StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double h,
-                              const std::vector<char>& state, const Eigen::VectorXd* guess) const {
+                              const std::vector<char>& state, const Eigen::VectorXd* normal_force,
+                              const Eigen::VectorXd* guess) const {
   StepOutcome out;
   Eigen::VectorXd b;
   assemble_into_pattern(x, v, t, h, b, nullptr, nullptr);
@@ -430,6 +423,52 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   std::vector<int> contact_of;
   std::vector<Vec3> contact_normal;
   const Filter flt = constraints(x, v, t, h, state, &contact_of, &contact_normal);
+  const auto friction_of = [&](Index i) {
+    return scene_.colliders[static_cast<std::size_t>(contact_of[static_cast<std::size_t>(i)])]
+        .friction;
+  };
+  // Collider friction in the solve (regularised Coulomb): a contact that pressed on its collider
+  // with force F_n at the end of the last step gets friction from its tangential velocity v_t.
+  // Sliding faster than v_s (`solver.static_friction_speed`) it is Coulomb's −μ F_n v_t / |v_t|,
+  // whose derivative −μ F_n / |v_t| (P − t tᵀ) (P = I − n nᵀ, t = v_t / |v_t|: it turns the
+  // velocity, it does not slow it) joins A; slower, the viscous −c v_t with c = μ F_n / v_s, all
+  // of it implicit (h c P on the diagonal block). Both keep A SPD, and they agree at v_s. A rigid
+  // slide thus loses μ F_n h / m of speed per step as a block does, a load below μ F_n creeps at
+  // most at v_s, and — friction being a force in the one solve of the whole sheet — a sheet lying
+  // stretched on the ground relaxes where it lies: its elastic forces are orders of magnitude
+  // above friction. (Sticking contacts before — all three components prescribed while a
+  // per-vertex test held — froze the strain limiter's 0.8 % into a landed sheet for good.)
+  const bool implicit_friction = !scene_.solver.self_collision;
+  enum : char { kNoRub = 0, kViscous = 1, kSliding = 2 };
+  std::vector<char> rubbed(static_cast<std::size_t>(n_), kNoRub);
+  if (implicit_friction && normal_force && normal_force->size() == n_) {
+    double* av = pattern_.valuePtr();
+    const double vs = scene_.solver.static_friction_speed;
+    for (Index i = 0; i < n_; ++i) {
+      const double fn = (*normal_force)(i);
+      if (contact_of[static_cast<std::size_t>(i)] < 0 || fn <= 0) continue;
+      const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
+      Mat3 jac = Mat3::Identity() - nrm * nrm.transpose();
+      const Vec3 vt = jac * v.col(i);
+      const double speed = vt.norm();
+      const double mu_fn = friction_of(i) * fn;
+      Vec3 force;
+      if (speed <= vs) {
+        jac *= mu_fn / vs;
+        force = -(mu_fn / vs) * vt;
+        rubbed[static_cast<std::size_t>(i)] = kViscous;
+      } else {
+        const Vec3 dir = vt / speed;
+        jac = (mu_fn / speed) * (jac - dir * dir.transpose());
+        force = -mu_fn * dir;
+        rubbed[static_cast<std::size_t>(i)] = kSliding;
+      }
+      const auto& br = diag_blocks_[static_cast<std::size_t>(i)];
+      for (int col = 0; col < 3; ++col)
+        for (int r = 0; r < 3; ++r) av[br.o[static_cast<std::size_t>(col)] + r] += h * jac(r, col);
+      b.segment<3>(3 * i) += h * force;
+    }
+  }
   PcgOptions po;
   po.tolerance = resolve_cg_tolerance(scene_.solver.cg_tolerance, scene_.solver.preconditioner);
   po.max_iterations = scene_.solver.cg_max_iterations;
@@ -452,28 +491,6 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   out.cg_iterations = sol.report.iterations;
   // Constraint impulses A Δv − b (N·s) on the constrained components: contact force and friction.
   Eigen::VectorXd impulse = A * sol.x - b;
-  const auto friction_of = [&](Index i) {
-    return scene_.colliders[static_cast<std::size_t>(contact_of[static_cast<std::size_t>(i)])]
-        .friction;
-  };
-  // Static friction holds a sticking vertex (S = 0, Δv = z) while the tangential velocity it
-  // would gain if let go — its diagonal block of A against the tangential constraint impulse, the
-  // neighbours held — is within what friction removes in the step, μ j_n / m: the same Coulomb
-  // bound the sliding contacts are clamped by below, so the two states agree. (The bare cone
-  // |j_t| ≤ μ j_n is 10–100× stricter here: j_t carries h times the unbalanced elastic force of a
-  // stiff sheet, which a free vertex relaxes by moving a fraction of a millimetre; with it no
-  // contact stayed stuck for two steps running and the settled sheets kept jittering.)
-  const double* av = A.valuePtr();
-  const auto holds = [&](Index i, const Vec3& j, const Vec3& nrm, double jn, double mu) {
-    const Vec3 jt = j - jn * nrm;
-    Mat3 aii;
-    const auto& br = diag_blocks_[static_cast<std::size_t>(i)];
-    for (int c = 0; c < 3; ++c)
-      for (int r = 0; r < 3; ++r) aii(r, c) = av[br.o[static_cast<std::size_t>(c)] + r];
-    Vec3 dvt = aii.llt().solve(-jt);
-    dvt -= dvt.dot(nrm) * nrm;
-    return dvt.norm() <= mu * jn / mass_(i);
-  };
   last_iterations_ = sol.report.iterations;
   if (rebuilt) fresh_iterations_ = sol.report.iterations;
   out.cg_converged = sol.report.converged;
@@ -481,14 +498,16 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   out.v = v;
   out.x = x;
   out.state.assign(static_cast<std::size_t>(n_), kFree);
+  out.normal_force = Eigen::VectorXd::Zero(n_);
   std::vector<char> held(static_cast<std::size_t>(n_), 0);
-  // Known limitation: with self-collision the contacts stay sliding-only Coulomb (no sticking,
-  // and the limiter's moves of contacts become velocity as before). Sticking contacts and
-  // unturned limiter moves stop the sheet sliding out on the ground, so the drape_self pile folds
+  // Known limitation: with self-collision the contacts keep the Coulomb clamp below on every step
+  // (no friction in the solve, and the limiter's moves of contacts become velocity as before):
+  // friction that holds stops the sheet sliding out on the ground, so the drape_self pile folds
   // into tight creases that the self-collision pass resolves with pushes over its 1 cm step
-  // criterion (32×32: 20 steps per frame instead of 1.9); see docs/simulation.md.
-  const bool sticking = !scene_.solver.self_collision;
+  // criterion (32×32: 20 steps per frame instead of 1.9 with the sticking contacts of before); see
+  // docs/simulation.md.
   const double thick = scene_.solver.thickness;
+  const double vs = scene_.solver.static_friction_speed;
   for (Index i = 0; i < n_; ++i) {
     Vec3 vi = v.col(i) + dv.segment<3>(3 * i);
     const int c = contact_of[static_cast<std::size_t>(i)];
@@ -496,30 +515,33 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
       const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
       const Vec3 j = impulse.segment<3>(3 * i);
       const double jn = j.dot(nrm);
-      const double mu = friction_of(i);
       char& next = out.state[static_cast<std::size_t>(i)];
-      if (state[static_cast<std::size_t>(i)] == kSticking) {
-        // Held by the solve (Δv = z exactly): it stays stuck while friction can hold it, else it
-        // slides (1D filter and Coulomb clamp) from the next step on.
-        if (jn < 0) {
-          next = kReleased;
-        } else if (holds(i, j, nrm, jn, mu)) {
-          next = kSticking;
+      if (jn < 0) next = kReleased;  // pulling: let go next step
+      // The next step's friction budget. (Less the momentum that stopped the normal velocity —
+      // not pressing a landing's impact again — it let the 16×16 drape creep 26 mm off the
+      // sphere's axis over 10 s instead of 1.4 mm, with the drop's footprint no closer to 32×32's.)
+      out.normal_force(i) = std::max(jn, 0.0) / h;
+      const Vec3 vt = vi - vi.dot(nrm) * nrm;
+      const double lt = vt.norm();
+      const char rub = rubbed[static_cast<std::size_t>(i)];
+      if (rub != kNoRub) {
+        // Friction was in the solve. A slide it reversed (its full μ F_n over the step was more
+        // than the momentum left) it stopped; a contact it holds (slower than v_s) is held in the
+        // limiter.
+        if (rub == kSliding && vt.dot(v.col(i)) < 0) {
+          vi = vi.dot(nrm) * nrm;
+          held[static_cast<std::size_t>(i)] = 1;
+        } else if (lt <= vs) {
           held[static_cast<std::size_t>(i)] = 1;
         }
       } else {
-        if (jn < 0) next = kReleased;  // pulling: let go next step
-        // Coulomb friction on the tangential velocity, limited by μ · normal impulse.
-        const Vec3 vt = vi - vi.dot(nrm) * nrm;
-        const double lt = vt.norm();
-        const double dvmax = mu * std::max(jn, 0.0) / mass_(i);
-        Vec3 vt_new = lt <= dvmax ? Vec3::Zero() : Vec3(vt * (1.0 - dvmax / std::max(lt, 1e-300)));
+        // A new contact (no normal force yet): Coulomb friction on the tangential velocity,
+        // limited by μ · this step's normal impulse.
+        const double dvmax = friction_of(i) * std::max(jn, 0.0) / mass_(i);
+        const Vec3 vt_new =
+            lt <= dvmax ? Vec3::Zero() : Vec3(vt * (1.0 - dvmax / std::max(lt, 1e-300)));
         vi = vi.dot(nrm) * nrm + vt_new;
-        if (sticking && lt <= dvmax && jn > 0) {
-          // Friction stopped it: it is held this step and sticks from the next step on.
-          next = kSticking;
-          held[static_cast<std::size_t>(i)] = 1;
-        }
+        if (implicit_friction && lt <= dvmax && jn > 0) held[static_cast<std::size_t>(i)] = 1;
       }
       out.x.col(i) = x.col(i) + h * vi;
       // The normal velocity that carried the vertex onto the surface is spent (inelastic).
@@ -539,7 +561,7 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     for (Index i = 0; i < n_; ++i) {
       Vec3 dvl = (out.x.col(i) - before.col(i)) / h;
       const int c = contact_of[static_cast<std::size_t>(i)];
-      if (c >= 0 && sticking) {
+      if (c >= 0 && implicit_friction) {
         // A sliding contact's limiter move is not turned into a tangential velocity: friction
         // takes it (before, `v += Δx / h` on contacts drove the drop's 32×32 slide).
         const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];

@@ -161,6 +161,16 @@ TEST(Scene, LimiterHeldWeightKey) {
   EXPECT_EQ(e.where().key, "solver.limiter_held_weight");
 }
 
+TEST(Scene, StaticFrictionSpeedKey) {
+  EXPECT_EQ(parse_scene(kMinimal, "min.toml").solver.static_friction_speed, 1e-3);
+  EXPECT_EQ(
+      parse_scene(std::string(kMinimal) + "[solver]\nstatic_friction_speed = 2e-4\n", "min.toml")
+          .solver.static_friction_speed,
+      2e-4);
+  const InputError e = parse_error(std::string(kMinimal) + "[solver]\nstatic_friction_speed = 0\n");
+  EXPECT_EQ(e.where().key, "solver.static_friction_speed");
+}
+
 TEST(Scene, ColliderDistances) {
   Collider g;
   Vec3 n;

@@ -27,7 +27,7 @@ mesh::StrainStats strain_of(const Scene& s, const SimResult& r) {
 TEST(Scenes, DropSettlesAboveTheGround) {
   const Scene s = load_scene(kScenes + "drop.toml", SceneOverrides{.frames = 96});
   const SimResult r = simulate(s);
-  // Settled: lying in static-friction contact at the thickness (measured 0 J at frame 95).
+  // Settled: held by friction at the thickness (measured 3e-20 J at frame 95).
   EXPECT_LT(r.frames.back().kinetic_energy, 1e-6);
   for (const auto& f : r.frames) EXPECT_GE(f.min_collider_distance, -1e-9);
   const auto st = strain_of(s, r);
@@ -83,12 +83,15 @@ TEST(Scenes, DrapeStrainStaysWithinBlendersRange) {
   EXPECT_LT(st.max, 0.10);
 }
 
-// Same look across resolutions (issue 3). Before sticking contacts the 32×32 drop kept sliding at
-// about 0.9 m/s (the strain limiter's moves of contact vertices, turned into velocity, drove it)
-// and settled 86 cm from the 16×16 one; now both stop where they land. Measured (96 frames): lower
-// corner 16 vs 32 3.2 cm apart, upper corner 5.7 cm (2.4 cm on the ground, the rest is the height
-// of the fold the 32×32 sheet keeps: 9.5 cm against 4.4 cm), centroids 1.6 cm, kinetic energy
-// 3e-17 / 1.4e-8 J. The footprint is asserted at 5 cm and the height below 12 cm (flat).
+// Same look across resolutions (issue 3). Before contacts held by friction the 32×32 drop kept
+// sliding at about 0.9 m/s (the strain limiter's moves of contact vertices, turned into velocity,
+// drove it) and settled 86 cm from the 16×16 one; now both stop where they land. With friction a
+// force in the solve (2026-12-18) both lie flat (height 5 mm, the thickness) and unstretched where
+// sticking contacts had kept a fold (3.7 cm) and the limiter's 0.8 % stretch. Measured (96
+// frames): lower box corner 16 vs 32 1.4 cm apart, upper 5.0 cm, centroids 2.2 cm, largest edge
+// strain at the end 7e-5 % / 1.6e-4 %, kinetic energy 3e-20 / 2e-19 J. The upper corner is the
+// landed sheet's yaw (1.3° at 16×16, 0.1° at 32×32: a degree turns a 2 m sheet's box corner by
+// 3.5 cm), so the footprint is asserted at 6 cm, the centroid at 5 cm, the height below 12 cm.
 TEST(Scenes, DropLooksTheSameAt16And32) {
   std::pair<Vec3, Vec3> box[2];
   Vec3 centroid[2];
@@ -104,11 +107,18 @@ TEST(Scenes, DropLooksTheSameAt16And32) {
     const Eigen::Map<const Points> last(r.motion.X.rightCols(1).data(), 3, s.mesh.vertex_count());
     centroid[k] = last.rowwise().mean();
     EXPECT_LT(box[k].second.y(), 0.12) << res;
+    // Friction does not hold the landing's stretch: it relaxes where the sheet lies.
+    const auto topo = mesh::build_topology(s.mesh.F, s.mesh.vertex_count());
+    for (Index e = 0; e < topo.edges.cols(); ++e) {
+      const int a = topo.edges(0, e), b = topo.edges(1, e);
+      const double l0 = (s.mesh.uv.col(a) - s.mesh.uv.col(b)).norm();
+      EXPECT_NEAR((last.col(a) - last.col(b)).norm(), l0, 1e-3 * l0) << res << " edge " << e;
+    }
     ++k;
   }
   const auto ground = [](const Vec3& p) { return Eigen::Vector2d(p.x(), p.z()); };
-  EXPECT_LT((ground(box[0].first) - ground(box[1].first)).norm(), 0.05);
-  EXPECT_LT((ground(box[0].second) - ground(box[1].second)).norm(), 0.05);
+  EXPECT_LT((ground(box[0].first) - ground(box[1].first)).norm(), 0.06);
+  EXPECT_LT((ground(box[0].second) - ground(box[1].second)).norm(), 0.06);
   EXPECT_LT((ground(centroid[0]) - ground(centroid[1])).norm(), 0.05);
 }
 
@@ -117,7 +127,8 @@ TEST(Scenes, DropLooksTheSameAt16And32) {
 // sticking contacts: 11 cm on the upper corner), so this checks what must not depend on the folds:
 // the sheet stays centred on the sphere — before sticking contacts the strain limiter slid static
 // contacts and the centroid crept off the axis (4.7 / 4.4 cm at frame 72, 4.4 / 11 cm at frame
-// 120), now ≤ 1.2 / 0.4 cm through frame 120 — its height, and the mean radius of its hem (16 vs
+// 120), with friction in the solve ≤ 1.0 / 1.5 cm from frame 24 through 120 (1.4 mm at 16×16 after
+// 10 s: no creep) — its height, and the mean radius of its hem (16 vs
 // 32: 5.6 cm apart at frame 95, 4.5 cm before; a guard against a different drape, not a test of
 // the creep).
 TEST(Scenes, DrapeStaysCentredOnTheSphereAt16And32) {

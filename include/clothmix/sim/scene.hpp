@@ -141,12 +141,15 @@ struct SolverSettings {
   double limiter_held_weight = 0.2;  ///< the strain limiter moves a contact that static friction
                                      ///< holds this step with this fraction of its inverse mass
                                      ///< (0: never, 1: like a free vertex); see docs/simulation.md
-  bool self_collision = false;       ///< vertex–triangle proximity repulsion within the cloth
-                                     ///< (self_collision.hpp), after every accepted step
-  double self_thickness = 0.005;     ///< separation kept between a vertex and a non-incident
-                                     ///< triangle of the same cloth, m
-  double self_friction = 0.3;        ///< Coulomb coefficient between touching layers
-  int self_sweeps = 8;               ///< Gauss–Seidel sweeps of the self-collision pass per step
+  double static_friction_speed = 1e-3;  ///< collider friction in the solve is Coulomb's μ F_n
+                                        ///< above this tangential speed (m/s) and viscous below
+                                        ///< it: a load under μ F_n creeps at most this fast
+  bool self_collision = false;          ///< vertex–triangle proximity repulsion within the cloth
+                                        ///< (self_collision.hpp), after every accepted step
+  double self_thickness = 0.005;        ///< separation kept between a vertex and a non-incident
+                                        ///< triangle of the same cloth, m
+  double self_friction = 0.3;           ///< Coulomb coefficient between touching layers
+  int self_sweeps = 8;  ///< Gauss–Seidel sweeps of the self-collision pass per step
   /// Also retry a step whose self-collision pass left an edge above material.max_strain (off by
   /// default: it bounds the strain, 64×64 drape_self max 20.7 → 8.7 %, but in a pile whose pass
   /// re-stretches the same edges every step it halves every step — 48×48 drape_self from frame 53

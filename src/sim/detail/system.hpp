@@ -20,9 +20,8 @@ namespace clothmix::sim::detail {
 
 /// Per-vertex contact state carried from one step to the next.
 enum ContactState : char {
-  kFree = 0,      ///< no contact last step (or a sliding contact): a new contact slides
+  kFree = 0,      ///< no contact last step, or a contact that pushed
   kReleased = 1,  ///< the contact pulled last step: ignored this step unless penetrating
-  kSticking = 2,  ///< static friction held it last step: all three components prescribed
 };
 
 /// What made a step not acceptable (the first check that failed, in the order of the checks).
@@ -30,8 +29,10 @@ enum class StepProblem { None, Unstable, Cg, Strain, Collider, SelfCollision };
 
 struct StepOutcome {
   Points x, v;
-  Eigen::VectorXd dv;       // the solved velocity change (3N), for warm starts
-  std::vector<char> state;  // ContactState per vertex for the next step
+  Eigen::VectorXd dv;            // the solved velocity change (3N), for warm starts
+  std::vector<char> state;       // ContactState per vertex for the next step
+  Eigen::VectorXd normal_force;  // N: contact force (N) along the normal at the end of the step,
+                                 // 0 off contact: the next step's friction budget
   int cg_iterations = 0;
   bool cg_converged = false;
   bool finite = true;
@@ -60,16 +61,17 @@ class ClothSystem {
                 Eigen::VectorXd* f = nullptr) const;
   /// Filter constraints (pins, contacts) for a step from (x, v) at time t with step h.
   /// `state` (ContactState per vertex): a released vertex is not a contact unless it penetrates;
-  /// a sticking contact gets S = 0 with z stopping its tangential velocity and setting its normal
-  /// one (Baraff & Witkin §5.3's "all three dimensions constrained"); any other contact gets the
-  /// 1D normal filter S = I − nnᵀ.
+  /// any other contact gets the 1D normal filter S = I − nnᵀ with z landing it at the thickness
+  /// (friction is a force in the solve, `step`).
   Filter constraints(const Points& x, const Points& v, double t, double h,
                      const std::vector<char>& state, std::vector<int>* contact_of = nullptr,
                      std::vector<Vec3>* contact_normal = nullptr) const;
-  /// One step (no step-size control).
+  /// One step (no step-size control). `normal_force` (N, optional): the previous step's
+  /// StepOutcome::normal_force, which sets the friction of the contacts that carried it.
   /// `guess` (3N, optional) warm-starts the CG.
   StepOutcome step(const Points& x, const Points& v, double t, double h,
-                   const std::vector<char>& state, const Eigen::VectorXd* guess = nullptr) const;
+                   const std::vector<char>& state, const Eigen::VectorXd* normal_force = nullptr,
+                   const Eigen::VectorXd* guess = nullptr) const;
   /// Strain limiting (Provot 1995; Bridson et al. 2002): Gauss–Seidel sweeps that shorten every
   /// edge stretched beyond (1 + limit) l0, moving vertices in inverse proportion to their mass
   /// (pinned vertices do not move); edges compressed below (1 − limit) l0 are lengthened likewise
