@@ -2,7 +2,7 @@
 //   clothmix_sim_bench [--frames F] [--res 16,32,64] [--scenes flag,drop,drape] [--csv]
 //                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
 //                      [--refactor-its N] [--tol X]
-//                      [--sweeps N] [--held-weight W]
+//                      [--sweeps N] [--levels N] [--held-weight W]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
 // retries, p99 and max edge strain over the run, min collider distance.
 #include <fmt/format.h>
@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   int refactor_its = -1;  // solver.refactor_iterations override
   double tol = 0;         // solver.cg_tolerance override
   int sweeps = -1;        // solver.strain_limit_sweeps override
+  int levels = -1;        // solver.strain_limit_levels override
   double held = -1;       // solver.limiter_held_weight override
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -66,6 +67,8 @@ int main(int argc, char** argv) {
       tol = std::atof(argv[++i]);
     else if (a == "--sweeps" && i + 1 < argc)
       sweeps = std::atoi(argv[++i]);
+    else if (a == "--levels" && i + 1 < argc)
+      levels = std::atoi(argv[++i]);
     else if (a == "--held-weight" && i + 1 < argc)
       held = std::atof(argv[++i]);
     else {
@@ -73,7 +76,7 @@ int main(int argc, char** argv) {
           stderr,
           "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
           "[--material M] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N] "
-          "[--refactor-its N] [--tol X] [--sweeps N] [--held-weight W]\n");
+          "[--refactor-its N] [--tol X] [--sweeps N] [--levels N] [--held-weight W]\n");
       return 2;
     }
   }
@@ -102,6 +105,7 @@ int main(int argc, char** argv) {
       if (refactor_its >= 0) scene.solver.refactor_iterations = refactor_its;
       if (tol > 0) scene.solver.cg_tolerance = tol;
       if (sweeps >= 0) scene.solver.strain_limit_sweeps = sweeps;
+      if (levels >= 0) scene.solver.strain_limit_levels = levels;
       if (held >= 0) scene.solver.limiter_held_weight = held;
       sim::SimResult result;
       const std::clock_t cpu0 = std::clock();

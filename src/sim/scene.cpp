@@ -494,6 +494,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
         static_cast<int>(sr.integer_or("refactor_iterations", so.refactor_iterations, 0, 100000));
     so.strain_limit_sweeps =
         static_cast<int>(sr.integer_or("strain_limit_sweeps", so.strain_limit_sweeps, 0, 1000));
+    so.strain_limit_levels =
+        static_cast<int>(sr.integer_or("strain_limit_levels", so.strain_limit_levels, 0, 30));
     so.limiter_held_weight = sr.number_or("limiter_held_weight", so.limiter_held_weight, 0, 1);
     so.static_friction_speed =
         sr.number_or("static_friction_speed", so.static_friction_speed, 1e-9, 1);
@@ -505,9 +507,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     sr.finish(
         "cg_tolerance, cg_max_iterations, max_halvings, thickness, max_speed, "
         "preconditioner, refactor_interval, refactor_iterations, strain_limit_sweeps, "
-        "limiter_held_weight, static_friction_speed, self_collision, self_thickness, "
-        "self_friction, self_sweeps, "
-        "self_strain_check");
+        "strain_limit_levels, limiter_held_weight, static_friction_speed, self_collision, "
+        "self_thickness, self_friction, self_sweeps, self_strain_check");
   }
 
   top.finish(

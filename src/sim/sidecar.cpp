@@ -88,6 +88,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                  {"thickness", s.thickness},
                  {"max_speed", s.max_speed},
                  {"strain_limit_sweeps", s.strain_limit_sweeps},
+                 {"strain_limit_levels", s.strain_limit_levels},
                  {"limiter_held_weight", s.limiter_held_weight},
                  {"static_friction_speed", s.static_friction_speed},
                  {"self_collision", s.self_collision}};

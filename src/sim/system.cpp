@@ -115,6 +115,8 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
     for (int vi : scene_.pins[p].vertices)
       pinned_[static_cast<std::size_t>(vi)] = static_cast<int>(p);
 
+  build_limiter_chains();
+
   // Sparsity pattern: every vertex pair in a triangle or a bending stencil, as full 3×3 blocks.
   std::vector<std::vector<int>> nbr(static_cast<std::size_t>(n_));
   for (Index i = 0; i < n_; ++i) nbr[static_cast<std::size_t>(i)].push_back(static_cast<int>(i));
@@ -716,9 +718,47 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps,
       set[static_cast<std::size_t>(f) >> 6] |= std::uint64_t{1} << (f & 63);
     }
   };
+  // Multilevel: Gauss–Seidel moves a length error by about one edge per sweep, so a stretch spread
+  // over a 128-edge hanging sheet needs hundreds of sweeps. When the fine sweeps have not
+  // converged after kCoarseAfter sweeps and more than 1/kCoarseShare of the edges still took a
+  // correction over the slack in the last one (an impact, a drape landing), every kCoarseEvery
+  // sweeps a coarse pass runs over the straight lines of mesh edges cut into segments of 2^k
+  // edges, from the longest down (`limit_chains`, kCoarseSweeps sweeps per level); it moves whole
+  // runs of vertices at once, and the fine sweeps then fix what it left. Steps the fine sweeps
+  // converge on, or leave with a few edges out (the flag's flutter), are unchanged: with the
+  // coarse passes on those as well the 64×64 flag cost 1.24× the CPU for no strain gained.
+  // Measured in docs/simulation.md ("Growth with resolution").
+  constexpr int kCoarseAfter = 32;
+  constexpr int kCoarseEvery = 4;
+  constexpr int kCoarseSweeps = 2;
+  constexpr Index kCoarseShare = 20;
+  const int top =
+      std::min(scene_.solver.strain_limit_levels, static_cast<int>(chain_levels_.size()));
+  bool normals = false;
+  int last_large = 0;
   for (int s = 0; s < sweeps; ++s) {
     int count = 0;
     int large = 0;
+    if (top > 0 && s >= kCoarseAfter && (s - kCoarseAfter) % kCoarseEvery == 0 &&
+        kCoarseShare * static_cast<Index>(last_large) > ne) {
+      if (!normals) {
+        normals = true;
+        // Vertices at a collider do not move into it with a coarse correction (interpolated
+        // between a segment's ends, it can point anywhere; letting it in rejected steps for
+        // vertices more than 1 cm inside a collider).
+        limiter_normal_.assign(static_cast<std::size_t>(n_), Vec3::Zero());
+        const double near = std::max(2 * scene_.solver.thickness, 0.01);
+        for (Index i = 0; i < n_; ++i)
+          for (const auto& col : scene_.colliders) {
+            Vec3 nrm;
+            if (col.distance(x.col(i), &nrm) < near)
+              limiter_normal_[static_cast<std::size_t>(i)] = nrm;
+          }
+      }
+      for (int k = top - 1; k >= 0; --k)
+        for (int r = 0; r < kCoarseSweeps; ++r)
+          if (limit_chains(x, limit, static_cast<std::size_t>(k), cur) == 0) break;
+    }
     for (std::size_t w = 0; w < words; ++w) {
       while (cur[w] != 0) {
         const int bit = std::countr_zero(cur[w]);
@@ -745,11 +785,184 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps,
       }
     }
     if (s == 0) first = count;
+    last_large = large;
     if (large == 0) break;
     std::swap(cur, next);
     std::fill(next.begin(), next.end(), 0);
   }
   return first;
+}
+
+void ClothSystem::build_limiter_chains() {
+  const auto& m = scene_.mesh;
+  const bool uv = m.has_uv();
+  const auto rest = [&](int i) -> Vec3 {
+    return uv ? Vec3(m.uv(0, i), m.uv(1, i), 0.0) : Vec3(m.V.col(i));
+  };
+  const Index ne = topo_.edges.cols();
+  const int* ex = topo_.edges.data();
+  // The edge at v that goes on in direction d within about 2.6° (the best aligned), or −1.
+  constexpr double kStraight = 0.999;
+  const auto onward = [&](int v, const Vec3& d, int* to) {
+    int best = -1;
+    double best_cos = kStraight;
+    for (int k = vertex_edge_start_[static_cast<std::size_t>(v)];
+         k < vertex_edge_start_[static_cast<std::size_t>(v) + 1]; ++k) {
+      const int f = vertex_edges_[static_cast<std::size_t>(k)];
+      const int w = ex[2 * f] == v ? ex[2 * f + 1] : ex[2 * f];
+      const Vec3 u = rest(w) - rest(v);
+      const double c = u.dot(d) / std::max(u.norm(), 1e-300);
+      if (c > best_cos) {
+        best_cos = c;
+        best = f;
+        *to = w;
+      }
+    }
+    return best;
+  };
+  const auto pinned = [&](int chain_index) {
+    return pinned_[static_cast<std::size_t>(chain_verts_[static_cast<std::size_t>(chain_index)])] >=
+           0;
+  };
+  // Straight lines: every edge in exactly one, found from the first edge not yet in one by
+  // walking back, then on, along the best-aligned unused edges.
+  std::vector<char> used(static_cast<std::size_t>(ne), 0);
+  std::vector<int> back, line;
+  int longest = 0;
+  struct Line {
+    int first, edges;
+  };
+  std::vector<Line> lines;
+  for (Index e = 0; e < ne; ++e) {
+    if (used[static_cast<std::size_t>(e)]) continue;
+    used[static_cast<std::size_t>(e)] = 1;
+    const int a = ex[2 * e], b = ex[2 * e + 1];
+    const auto walk = [&](int v, Vec3 d, std::vector<int>& out) {
+      for (;;) {
+        int w = -1;
+        const int f = onward(v, d.normalized(), &w);
+        if (f < 0 || used[static_cast<std::size_t>(f)]) return;
+        used[static_cast<std::size_t>(f)] = 1;
+        out.push_back(w);
+        d = rest(w) - rest(v);
+        v = w;
+      }
+    };
+    back.clear();
+    walk(a, rest(a) - rest(b), back);
+    line.assign(back.rbegin(), back.rend());
+    line.push_back(a);
+    line.push_back(b);
+    walk(b, rest(b) - rest(a), line);
+    const int edges = static_cast<int>(line.size()) - 1;
+    if (edges < 2) continue;
+    lines.push_back({static_cast<int>(chain_verts_.size()), edges});
+    longest = std::max(longest, edges);
+    double arc = 0;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      if (i > 0) arc += (rest(line[i]) - rest(line[i - 1])).norm();
+      chain_verts_.push_back(line[i]);
+      chain_arc_.push_back(arc);
+    }
+  }
+  // Level k: each line cut into segments of 2^k edges from its first vertex on; a shorter rest
+  // is kept when it spans more than half of that (else it is the level below's segment). A
+  // segment with a pinned vertex inside, or pinned at both ends, is left out; its ends' moves
+  // fade out over up to 2^k edges on either side, stopping at a pinned vertex.
+  for (int span = 2; span / 2 < longest; span *= 2) {
+    std::vector<ChainSegment> level;
+    for (const auto& ln : lines) {
+      for (int j = 0; j < ln.edges; j += span) {
+        const int c = std::min(span, ln.edges - j);
+        if (2 * c <= span) continue;
+        const int f = ln.first + j;
+        bool inside = false;
+        for (int i = 1; i < c; ++i) inside = inside || pinned(f + i);
+        if (inside || (pinned(f) && pinned(f + c))) continue;
+        int before = std::min(span, j), after = std::min(span, ln.edges - j - c);
+        for (int i = 1; i < before; ++i)
+          if (pinned(f - i)) {
+            before = i;
+            break;
+          }
+        for (int i = 1; i < after; ++i)
+          if (pinned(f + c + i)) {
+            after = i;
+            break;
+          }
+        const double r =
+            chain_arc_[static_cast<std::size_t>(f + c)] - chain_arc_[static_cast<std::size_t>(f)];
+        if (r > 0) level.push_back({f, c, r, before, after});
+      }
+    }
+    chain_levels_.push_back(std::move(level));
+  }
+}
+
+int ClothSystem::limit_chains(Points& x, double limit, std::size_t level,
+                              std::vector<std::uint64_t>& queue) const {
+  // A segment stretched beyond (1 + s) × its rest length is shortened to (1 + s/2) × it: with the
+  // target at the band's edge the fine sweeps soon pushed it out again (128×128 drape p99 1.04 %
+  // against 0.98 % with the target halfway in). One compressed below (1 − s) × its rest along its
+  // path (the sum of its edges, so a buckled segment, long along its path, is left alone) is
+  // lengthened by what its path lacks. Between a segment's ends the move is interpolated along the
+  // rest arc (a straight segment shrinks or grows evenly) and it fades out over the segments on
+  // either side (moving the ends alone put the whole correction on the next edge out: strains of
+  // 10 % and more that cost steps), each vertex's share scaled by its weight against a free one.
+  const auto& inv = limiter_inv_mass_;
+  int count = 0;
+  for (const auto& sg : chain_levels_[level]) {
+    const int* cv = chain_verts_.data() + sg.first;
+    const int a = cv[0], b = cv[sg.count];
+    const Vec3 d = x.col(b) - x.col(a);
+    const double l = d.norm();
+    double target = (1 + 0.5 * limit) * sg.rest;
+    if (l <= (1 + limit) * sg.rest) {
+      const double lmin = (1 - limit) * sg.rest;
+      if (l >= lmin) continue;
+      double path = 0;
+      for (int i = 1; i <= sg.count; ++i) path += (x.col(cv[i]) - x.col(cv[i - 1])).norm();
+      if (path >= lmin) continue;
+      target = l + (lmin - path);
+    }
+    const double wa = inv[static_cast<std::size_t>(a)];
+    const double wb = inv[static_cast<std::size_t>(b)];
+    if (wa + wb == 0 || !(l > 0)) continue;
+    const Vec3 corr = ((l - target) / (l * (wa + wb))) * d;
+    const Vec3 da = wa * corr, db = -wb * corr;
+    const double* arc = chain_arc_.data() + sg.first;
+    const int lo = -sg.before, hi = sg.count + sg.after;
+    for (int i = lo; i <= hi; ++i) {
+      const int v = cv[i];
+      const double scale = inv[static_cast<std::size_t>(v)] * mass_(v);
+      Vec3 mv;
+      if (i == 0) {
+        mv = da;
+      } else if (i == sg.count) {
+        mv = db;
+      } else if (scale == 0) {
+        continue;
+      } else if (i < 0) {
+        mv = (scale * (arc[i] - arc[lo]) / (arc[0] - arc[lo])) * da;
+      } else if (i > sg.count) {
+        mv = (scale * (arc[hi] - arc[i]) / (arc[hi] - arc[sg.count])) * db;
+      } else {
+        const double t = (arc[i] - arc[0]) / sg.rest;
+        mv = scale * ((1 - t) * da + t * db);
+      }
+      const Vec3& nrm = limiter_normal_[static_cast<std::size_t>(v)];
+      const double into = mv.dot(nrm);
+      if (into < 0) mv -= into * nrm;
+      x.col(v) += mv;
+      for (int k = vertex_edge_start_[static_cast<std::size_t>(v)];
+           k < vertex_edge_start_[static_cast<std::size_t>(v) + 1]; ++k) {
+        const int f = vertex_edges_[static_cast<std::size_t>(k)];
+        queue[static_cast<std::size_t>(f) >> 6] |= std::uint64_t{1} << (f & 63);
+      }
+    }
+    ++count;
+  }
+  return count;
 }
 
 double ClothSystem::max_strain(const Points& x) const {

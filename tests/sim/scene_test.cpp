@@ -171,6 +171,17 @@ TEST(Scene, StaticFrictionSpeedKey) {
   EXPECT_EQ(e.where().key, "solver.static_friction_speed");
 }
 
+TEST(Scene, StrainLimitLevelsKey) {
+  EXPECT_EQ(parse_scene(kMinimal, "min.toml").solver.strain_limit_levels, 16);
+  EXPECT_EQ(parse_scene(std::string(kMinimal) + "[solver]\nstrain_limit_levels = 0\n", "min.toml")
+                .solver.strain_limit_levels,
+            0);
+  const InputError e = parse_error(std::string(kMinimal) + "[solver]\nstrain_limit_levels = 31\n");
+  EXPECT_EQ(e.where().key, "solver.strain_limit_levels");
+  const InputError f = parse_error(std::string(kMinimal) + "[solver]\nstrain_limit_levels = 2.5\n");
+  EXPECT_EQ(f.where().key, "solver.strain_limit_levels");
+}
+
 TEST(Scene, ColliderDistances) {
   Collider g;
   Vec3 n;

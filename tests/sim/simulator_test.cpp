@@ -96,6 +96,38 @@ TEST(ClothSystem, StrainLimiterMovesHeldContactsWithTheirWeight) {
   EXPECT_EQ(strain_one, strain_free);
 }
 
+// A 4 m strip of 256 edges pinned at its right end and stretched 4 % along its length: the
+// Gauss–Seidel sweeps move the length error about one edge per sweep against the edge order, so
+// 192 of them leave the far end out of the band; the coarse levels (the default) shorten the
+// strip's lines as a whole and bring every edge back within a quarter of the limit.
+TEST(ClothSystem, StrainLimiterCoarseLevelsShortenALongStrip) {
+  Scene s;
+  s.name = "strip";
+  mesh::GridOptions g;
+  g.nx = 257;
+  g.ny = 3;
+  g.width = 4.0;
+  g.height = 2.0 * g.width / (g.nx - 1);
+  s.mesh = mesh::make_grid(g);
+  PinSet pin;
+  for (int j = 0; j < g.ny; ++j) pin.vertices.push_back(j * g.nx + g.nx - 1);
+  s.pins.push_back(pin);
+  Points stretched = s.mesh.V;
+  stretched.row(0) = (stretched.row(0).array() - g.width) * 1.04 + g.width;
+  const double limit = s.material.strain_limit;
+  const auto limited = [&](int levels) {
+    Scene t = s;
+    t.solver.strain_limit_levels = levels;
+    detail::ClothSystem sys(t);
+    Points x = stretched;
+    sys.limit_strain(x, limit, t.solver.strain_limit_sweeps);
+    for (int v : pin.vertices) EXPECT_EQ(x.col(v), stretched.col(v));
+    return sys.max_strain(x);
+  };
+  EXPECT_GT(limited(0), 2 * limit);
+  EXPECT_LT(limited(Scene{}.solver.strain_limit_levels), (1 + 0.25) * limit + 1e-12);
+}
+
 TEST(ClothSimulator, AnimatedPinsFollowTheirPathExactly) {
   Scene s = small_sheet(6, 2.0);
   PinSet p;

@@ -138,6 +138,10 @@ struct SolverSettings {
   int strain_limit_sweeps = 192;  ///< Gauss–Seidel sweeps of the strain limiter per step at most
                                   ///< (it stops once no edge is more than a quarter of the limit
                                   ///< out of range)
+  int strain_limit_levels = 16;   ///< coarse levels of the strain limiter: straight lines of
+                                  ///< edges cut into segments of 2, 4, …, 2^levels edges, used
+                                  ///< when the sweeps have not converged after 32 (0: plain
+                                  ///< Gauss–Seidel sweeps only)
   double limiter_held_weight = 0.2;  ///< the strain limiter moves a contact that static friction
                                      ///< holds this step with this fraction of its inverse mass
                                      ///< (0: never, 1: like a free vertex); see docs/simulation.md

@@ -77,8 +77,10 @@ class ClothSystem {
   /// (pinned vertices do not move); edges compressed below (1 − limit) l0 are lengthened likewise
   /// (cloth buckles rather than compresses). Stops after `sweeps` sweeps or once no edge is more
   /// than a quarter of the limit outside the band. Vertices with `held[i]` (optional, N; contacts
-  /// in static friction) move with `solver.limiter_held_weight` of their inverse mass. Returns the
-  /// number of edges corrected in the first sweep.
+  /// in static friction) move with `solver.limiter_held_weight` of their inverse mass. With
+  /// `solver.strain_limit_levels` > 0, sweeps that converge slowly are interleaved with coarse
+  /// passes over segments of the mesh's straight lines (`limit_chains`). Returns the number of
+  /// edges corrected in the first sweep.
   int limit_strain(Points& x, double limit, int sweeps,
                    const std::vector<char>* held = nullptr) const;
 
@@ -145,6 +147,26 @@ class ClothSystem {
   std::vector<int> vertex_edges_;       // edges around each vertex, ascending
   mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
   mutable std::vector<double> limiter_inv_mass_;                   // the limiter's weights
+  // The strain limiter's coarse levels: the mesh's straight lines of edges (at rest), each cut
+  // into segments of 2^k edges for k = 1, 2, ...; see `limit_chains`.
+  struct ChainSegment {
+    int first;    // chain_verts_[first] .. chain_verts_[first + count]
+    int count;    // edges spanned
+    double rest;  // rest length along the chain
+    int before;   // edges of the line before `first` (at most a segment's length) ...
+    int after;    // ... and after the segment's end, over which its ends' moves fade out
+  };
+  void build_limiter_chains();
+  /// One Gauss–Seidel sweep over the segments of `level`: every segment longer than
+  /// (1 + limit) × its rest length is shortened to it, its end vertices moving by their inverse
+  /// masses and the vertices in between by linear interpolation of the ends' moves (times their
+  /// own weight against a free vertex's). Returns the number of segments corrected.
+  int limit_chains(Points& x, double limit, std::size_t level,
+                   std::vector<std::uint64_t>& queue) const;
+  mutable std::vector<Vec3> limiter_normal_;  // per vertex: a nearby collider's normal, or 0
+  std::vector<int> chain_verts_;              // vertices of the straight lines, line after line
+  std::vector<double> chain_arc_;             // rest arc length from the line's first vertex
+  std::vector<std::vector<ChainSegment>> chain_levels_;  // [k − 1]: segments of 2^k edges
 };
 
 }  // namespace clothmix::sim::detail
