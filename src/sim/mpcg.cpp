@@ -145,23 +145,24 @@ void pack_symmetric(const Eigen::SparseMatrix<double>& A, SymmetricBlocks& s) {
   }
 }
 
-// y = A x from the packed upper triangle: column j's upper block A(i, j) gives y_i += A(i, j) x_j
-// and y_j += A(i, j)ᵀ x_i.
-void symmetric_multiply(const SymmetricBlocks& s, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
-  const Index nb = static_cast<Index>(s.ustart.size()) - 1;
+// y = A x from a half-stored symmetric block matrix: the diagonal blocks `diag(j)` and, per block
+// column j, the strictly upper blocks u[ustart[j] .. ustart[j + 1]) (9 values each, column-major,
+// double or float) at the scalar rows `rows`. Block A(i, j) gives y_i += A(i, j) x_j and
+// y_j += A(i, j)ᵀ x_i: half of the matrix is read.
+template <typename T, typename Diag>
+void half_stored_multiply(Index nb, const Diag& diag, const T* u, const int* ustart,
+                          const int* rows, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   y.setZero(3 * nb);
   double* yp = y.data();
   const double* xp = x.data();
-  const int* rows = s.urow.data();
   for (Index j = 0; j < nb; ++j) {
     const double x0 = xp[3 * j], x1 = xp[3 * j + 1], x2 = xp[3 * j + 2];
-    const double* m = s.d.data() + 9 * j;
+    const double* m = diag(j);
     double a0 = m[0] * x0 + m[3] * x1 + m[6] * x2;
     double a1 = m[1] * x0 + m[4] * x1 + m[7] * x2;
     double a2 = m[2] * x0 + m[5] * x1 + m[8] * x2;
-    for (int q = s.ustart[static_cast<std::size_t>(j)];
-         q < s.ustart[static_cast<std::size_t>(j) + 1]; ++q) {
-      const double* b = s.u.data() + 9 * static_cast<std::size_t>(q);
+    for (int q = ustart[j]; q < ustart[j + 1]; ++q) {
+      const T* b = u + 9 * static_cast<std::size_t>(q);
       const double* xi = xp + rows[q];
       double* yi = yp + rows[q];
       a0 += b[0] * xi[0] + b[1] * xi[1] + b[2] * xi[2];
@@ -175,6 +176,14 @@ void symmetric_multiply(const SymmetricBlocks& s, const Eigen::VectorXd& x, Eige
     yp[3 * j + 1] += a1;
     yp[3 * j + 2] += a2;
   }
+}
+
+// y = A x from the packed upper triangle (SymmetricBlocks).
+void symmetric_multiply(const SymmetricBlocks& s, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  const Index nb = static_cast<Index>(s.ustart.size()) - 1;
+  half_stored_multiply(
+      nb, [&](Index j) { return s.d.data() + 9 * j; }, s.u.data(), s.ustart.data(), s.urow.data(),
+      x, y);
 }
 
 }  // namespace
@@ -560,6 +569,30 @@ void product_values(const Bsr& A, const Bsr& B, Bsr& C, std::vector<int>& pos) {
   }
 }
 
+// The values of C = A P0 on C's pattern (product_pattern(A, P0)) for a P0 whose blocks are all
+// identities (the tentative prolongator): column a of C is the sum of A's columns in aggregate a,
+// block additions instead of 3×3 products (the same values: x · 1 + y · 0 + z · 0 = x). `pos`:
+// scratch of A.rows.
+void identity_product_values(const Bsr& A, const Bsr& P0, Bsr& C, std::vector<int>& pos) {
+  pos.resize(static_cast<std::size_t>(A.rows));
+  for (int b = 0; b < P0.cols; ++b) {
+    for (int q = C.start[static_cast<std::size_t>(b)]; q < C.start[static_cast<std::size_t>(b) + 1];
+         ++q) {
+      pos[static_cast<std::size_t>(C.row[static_cast<std::size_t>(q)])] = q;
+      C.val[static_cast<std::size_t>(q)].setZero();
+    }
+    for (int q = P0.start[static_cast<std::size_t>(b)];
+         q < P0.start[static_cast<std::size_t>(b) + 1]; ++q) {
+      const int k = P0.row[static_cast<std::size_t>(q)];
+      for (int p = A.start[static_cast<std::size_t>(k)];
+           p < A.start[static_cast<std::size_t>(k) + 1]; ++p)
+        C.val[static_cast<std::size_t>(
+            pos[static_cast<std::size_t>(A.row[static_cast<std::size_t>(p)])])] +=
+            A.val[static_cast<std::size_t>(p)];
+    }
+  }
+}
+
 // The block pattern of Aᵀ; perm[q] is the slot of A's block q in it (its value is A.val[q]ᵀ).
 Bsr transpose_pattern(const Bsr& A, std::vector<int>& perm) {
   Bsr T;
@@ -731,6 +764,10 @@ struct BlockMultigrid::Impl {
     std::vector<int> ustart, urow, uslot;  // urow: 3 × the block row; uslot: the block in A.val
     std::vector<double> ud;                // the blocks in double, or
     std::vector<float> uf;                 // in float (MultigridOptions::single_precision)
+    // With single_precision: P's blocks in float (9 each, column-major, in P's order) for the
+    // cycle's restriction and prolongation; P itself is rounded to these values before the
+    // Galerkin product, so the coarse matrix is exactly PᵀAP of the P the cycle applies.
+    std::vector<float> pf;
     mutable Eigen::VectorXd rhs, z, r, t;  // workspace (rhs: the restricted residual)
   };
   std::vector<Level> levels;
@@ -738,15 +775,37 @@ struct BlockMultigrid::Impl {
   Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> coarse;
   std::vector<int> scratch;
 
-  // ρ(D⁻¹A) by a fixed number of power iterations from a fixed start (deterministic).
-  static double spectral_radius(const Level& l) {
+  // y = A x from the diagonal blocks and the packed strictly upper blocks `u` (the Gauss–Seidel
+  // smoother's copy, float or double): reads half of the level matrix, a third of its bytes in
+  // float, instead of the whole double Bsr.
+  template <typename T>
+  static void packed_multiply(const Level& l, const T* u, const Eigen::VectorXd& x,
+                              Eigen::VectorXd& y) {
+    half_stored_multiply(
+        l.A.cols,
+        [&](Index j) {
+          return l.A.val[static_cast<std::size_t>(l.diag[static_cast<std::size_t>(j)])].data();
+        },
+        u, l.ustart.data(), l.urow.data(), x, y);
+  }
+
+  // ρ(D⁻¹A) by a fixed number of power iterations from a fixed start (deterministic). With the
+  // Gauss–Seidel smoother the products use its packed copy of the level matrix (in float with
+  // single_precision: ρ of the matrix the smoother sweeps), else the full Bsr.
+  double spectral_radius(const Level& l) const {
     const Index n3 = 3 * static_cast<Index>(l.A.cols);
     Eigen::VectorXd x(n3), y, t;
     for (Index i = 0; i < n3; ++i) x(i) = 1.0 + 0.5 * std::sin(0.7 * static_cast<double>(i));
     x.normalize();
     double rho = 1;
+    const bool packed = options.smoother == MultigridOptions::Smoother::GaussSeidel;
     for (int k = 0; k < 12; ++k) {
-      bsr_multiply(l.A, x, t);
+      if (packed && options.single_precision)
+        packed_multiply(l, l.uf.data(), x, t);
+      else if (packed)
+        packed_multiply(l, l.ud.data(), x, t);
+      else
+        bsr_multiply(l.A, x, t);
       apply_blocks(l.dinv, t, y);
       rho = y.norm();
       if (!(rho > 0)) return 1;
@@ -837,6 +896,47 @@ struct BlockMultigrid::Impl {
     }
   }
 
+  // The coarse correction of level l: c.rhs = Pᵀ l.r, the cycle of level c, z += P c.z; P as
+  // its Bsr (double) or as packed float blocks (Level::pf, P's order).
+  void restrict_prolong(const Level& l, const Bsr& P, const Level& c, Eigen::VectorXd& z) const {
+    bsr_multiply_transpose(P, l.r, c.rhs);
+    cycle(static_cast<std::size_t>(&c - levels.data()), c.rhs, c.z);
+    bsr_multiply_add(P, c.z, z);
+  }
+  void restrict_prolong(const Level& l, const float* pf, const Level& c, Eigen::VectorXd& z) const {
+    const Bsr& P = l.P;
+    c.rhs.resize(3 * static_cast<Index>(P.cols));
+    const double* rp = l.r.data();
+    for (int a = 0; a < P.cols; ++a) {
+      double s0 = 0, s1 = 0, s2 = 0;
+      for (int q = P.start[static_cast<std::size_t>(a)];
+           q < P.start[static_cast<std::size_t>(a) + 1]; ++q) {
+        const float* b = pf + 9 * static_cast<std::size_t>(q);
+        const double* ri = rp + 3 * static_cast<std::size_t>(P.row[static_cast<std::size_t>(q)]);
+        s0 += b[0] * ri[0] + b[1] * ri[1] + b[2] * ri[2];
+        s1 += b[3] * ri[0] + b[4] * ri[1] + b[5] * ri[2];
+        s2 += b[6] * ri[0] + b[7] * ri[1] + b[8] * ri[2];
+      }
+      c.rhs(3 * a) = s0;
+      c.rhs(3 * a + 1) = s1;
+      c.rhs(3 * a + 2) = s2;
+    }
+    cycle(static_cast<std::size_t>(&c - levels.data()), c.rhs, c.z);
+    double* zp = z.data();
+    const double* cz = c.z.data();
+    for (int a = 0; a < P.cols; ++a) {
+      const double x0 = cz[3 * a], x1 = cz[3 * a + 1], x2 = cz[3 * a + 2];
+      for (int q = P.start[static_cast<std::size_t>(a)];
+           q < P.start[static_cast<std::size_t>(a) + 1]; ++q) {
+        const float* b = pf + 9 * static_cast<std::size_t>(q);
+        double* zi = zp + 3 * static_cast<std::size_t>(P.row[static_cast<std::size_t>(q)]);
+        zi[0] += b[0] * x0 + b[3] * x1 + b[6] * x2;
+        zi[1] += b[1] * x0 + b[4] * x1 + b[7] * x2;
+        zi[2] += b[2] * x0 + b[5] * x1 + b[8] * x2;
+      }
+    }
+  }
+
   template <typename T>
   void gauss_seidel_cycle(std::size_t k, const T* u, const Eigen::VectorXd& r,
                           Eigen::VectorXd& z) const {
@@ -848,9 +948,10 @@ struct BlockMultigrid::Impl {
       z += l.t;
     }
     const Level& c = levels[k + 1];
-    bsr_multiply_transpose(l.P, l.r, c.rhs);
-    cycle(k + 1, c.rhs, c.z);
-    bsr_multiply_add(l.P, c.z, z);
+    if (options.single_precision)
+      restrict_prolong(l, l.pf.data(), c, z);
+    else
+      restrict_prolong(l, l.P, c, z);
     for (int s = 0; s < options.smoothing_steps; ++s) backward(l, u, r, z);
   }
 
@@ -1035,10 +1136,10 @@ bool BlockMultigrid::compute(const Eigen::SparseMatrix<double>& A_in) {
     }
     // ρ(D⁻¹A): a power-iteration estimate with a margin (the damped smoother must converge for
     // the cycle to stay positive definite: ω ρ < 2; ω also smooths the prolongator below).
-    const double rho = 1.25 * Impl::spectral_radius(l);
+    const double rho = 1.25 * m.spectral_radius(l);
     l.omega = 4.0 / (3.0 * rho);
     // Smoothed prolongator P = P0 − ω D⁻¹ A P0.
-    product_values(l.A, l.P0, l.P, m.scratch);
+    identity_product_values(l.A, l.P0, l.P, m.scratch);
     for (int a = 0; a < l.P.cols; ++a)
       for (int q = l.P.start[static_cast<std::size_t>(a)];
            q < l.P.start[static_cast<std::size_t>(a) + 1]; ++q) {
@@ -1047,6 +1148,18 @@ bool BlockMultigrid::compute(const Eigen::SparseMatrix<double>& A_in) {
         b = (-l.omega * l.dinv[static_cast<std::size_t>(i)] * b).eval();
         if (l.agg[static_cast<std::size_t>(i)] == a) b += Mat3::Identity();
       }
+    if (m.options.smoother == MultigridOptions::Smoother::GaussSeidel &&
+        m.options.single_precision) {
+      l.pf.resize(9 * l.P.val.size());
+      for (std::size_t q = 0; q < l.P.val.size(); ++q) {
+        double* b = l.P.val[q].data();
+        for (int t = 0; t < 9; ++t) {
+          const float f = static_cast<float>(b[t]);
+          l.pf[9 * q + static_cast<std::size_t>(t)] = f;
+          b[t] = f;
+        }
+      }
+    }
     for (std::size_t q = 0; q < l.P.val.size(); ++q)
       l.Pt.val[static_cast<std::size_t>(l.pt_perm[q])] = l.P.val[q].transpose();
     // Galerkin coarse matrix Pᵀ (A P).

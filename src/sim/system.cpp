@@ -627,9 +627,24 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
   const bool complete = kind == PreconditionerType::Cholesky;
   const int slow = scene_.solver.refactor_iterations > 0 ? scene_.solver.refactor_iterations
                                                          : (3 * fresh_iterations_) / 2 + 2;
-  const bool stale = !chol_valid_ || h != chol_h_ || chol_age_ > scene_.solver.refactor_interval ||
-                     last_iterations_ > slow;
+  // The multigrid hierarchy is rebuilt on every step: one built for the previous step's matrix
+  // cost the 128×128 flag 100–170 CG iterations instead of 15–21 with a fresh one (a rebuild is
+  // about ten fresh iterations' worth), and h differs from the last step's in its last bits on
+  // most steps anyway (t_target − t), which forced a rebuild on some steps and not on others.
+  // Except while the last solve with it took at most kMultigridReuseIterations iterations, under
+  // the same filters and about the same h: a falling sheet's warm-started CG converges in 1–5,
+  // and a rebuild there would cost ten times the solve.
+  if (kind == PreconditionerType::Multigrid) {
+    const bool reuse = chol_valid_ && last_iterations_ <= kMultigridReuseIterations &&
+                       std::abs(h - chol_h_) <= 1e-9 * h && flt.s == chol_filter_;
+    if (reuse) return false;
+    chol_filter_ = flt.s;
+  }
+  const bool every_step = kind == PreconditionerType::Multigrid;
+  const bool stale = every_step || !chol_valid_ || h != chol_h_ ||
+                     chol_age_ > scene_.solver.refactor_interval || last_iterations_ > slow;
   if (!stale) return false;
+  ++preconditioner_builds_;
   if (!chol_analyzed_) tilde_ = A;
   const int* outer = A.outerIndexPtr();
   const double* av = A.valuePtr();

@@ -192,6 +192,72 @@ TEST(ClothSimulator, EveryPreconditionerGivesTheSameMotionAndRepeatableBits) {
   }
 }
 
+// The multigrid hierarchy is rebuilt for every step's matrix (a stale one cost the 128×128 flag
+// 5–8× the CG iterations), whatever refactor_interval / refactor_iterations say: the motion is
+// the same bits with a rebuild forced on every step and with the refresh rules that would keep a
+// hierarchy for up to 8 steps.
+TEST(ClothSimulator, MultigridIsRebuiltOnEveryStep) {
+  Scene s = small_sheet(24, 1.0);  // 576 vertices: a two-level multigrid
+  s.wind.velocity = Vec3(6, 0, 1.5);
+  s.wind.gust_amplitude = 0.5;
+  s.wind.turbulence = 0.35;
+  for (int i = 0; i < 24; ++i) s.pins.push_back(PinSet{{i}, {}});
+  s.frames = 6;
+  s.solver.preconditioner = PreconditionerType::Multigrid;
+  s.solver.refactor_interval = 0;  // every step
+  const SimResult every = simulate(s);
+  s.solver.refactor_interval = 8;
+  s.solver.refactor_iterations = 100000;
+  const SimResult kept = simulate(s);
+  EXPECT_EQ(every.motion.X, kept.motion.X);
+  int its = 0;
+  for (std::size_t f = 1; f < kept.frames.size(); ++f) its += kept.frames[f].cg_iterations;
+  EXPECT_GT(its, 0);
+}
+
+// The exception: while a solve with the hierarchy takes at most two CG iterations under the
+// same filters (a sheet falling freely, its warm-started CG converging in 1–5), it is kept; a
+// sheet blown by gusts and pinned needs more and gets a new one on every step.
+TEST(ClothSystem, MultigridIsKeptWhileItsSolvesTakeOneOrTwoIterations) {
+  Scene s = small_sheet(24, 2.0);  // falling freely in still air
+  s.solver.preconditioner = PreconditionerType::Multigrid;
+  {
+    detail::ClothSystem sys(s);
+    Points x = sys.pinned_start_positions(), v = Points::Zero(3, x.cols());
+    std::vector<char> state(static_cast<std::size_t>(x.cols()), detail::kFree);
+    Eigen::VectorXd accel;
+    int expected = 0, last = 0;
+    for (int k = 0; k < 8; ++k) {
+      const double h = 1.0 / 24;
+      const Eigen::VectorXd guess = accel.size() ? Eigen::VectorXd(accel * h) : Eigen::VectorXd();
+      auto r = sys.step(x, v, h * k, h, state, accel.size() ? &guess : nullptr);
+      ASSERT_TRUE(r.acceptable()) << r.problem;
+      if (k == 0 || last > 2) ++expected;  // built on the first step and after a solve over 2
+      EXPECT_EQ(sys.preconditioner_builds(), expected) << "step " << k;
+      last = r.cg_iterations;
+      accel = r.dv / h;
+      x = r.x;
+      v = r.v;
+    }
+    EXPECT_LT(expected, 8);  // kept at least once
+  }
+  s.wind.velocity = Vec3(6, 0, 1.5);
+  s.wind.gust_amplitude = 0.5;
+  s.wind.turbulence = 0.35;
+  for (int i = 0; i < 24; ++i) s.pins.push_back(PinSet{{i}, {}});
+  detail::ClothSystem sys(s);
+  Points x = sys.pinned_start_positions(), v = Points::Zero(3, x.cols());
+  std::vector<char> state(static_cast<std::size_t>(x.cols()), detail::kFree);
+  for (int k = 0; k < 6; ++k) {
+    auto r = sys.step(x, v, k / 24.0, 1.0 / 24, state);
+    ASSERT_TRUE(r.acceptable()) << r.problem;
+    EXPECT_GT(r.cg_iterations, 2);
+    x = r.x;
+    v = r.v;
+  }
+  EXPECT_EQ(sys.preconditioner_builds(), 6);
+}
+
 TEST(ClothSimulator, DivergenceReportsTheFrameAndCanKeepPartialFrames) {
   Scene s = small_sheet(5, 1.0);
   s.solver.max_speed = 0.5;  // free fall exceeds this after a few frames

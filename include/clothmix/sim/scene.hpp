@@ -131,10 +131,11 @@ struct SolverSettings {
   double max_speed = 100;       ///< any vertex faster than this (m/s) counts as divergence
   PreconditionerType preconditioner = PreconditionerType::Auto;
   int refactor_interval = 8;      ///< steps between (incomplete-)Cholesky refreshes (also on h
-                                  ///< change or slow CG)
-  int refactor_iterations = 0;    ///< rebuild the (incomplete) Cholesky / multigrid preconditioner
-                                  ///< when a solve takes more iterations (0 = automatic: 1.5 × the
-                                  ///< first solve's after the last rebuild, plus 2)
+                                  ///< change or slow CG); the multigrid is rebuilt on every step
+                                  ///< (kept only while its solves take ≤ 2 iterations)
+  int refactor_iterations = 0;    ///< rebuild the (incomplete) Cholesky preconditioner when a
+                                  ///< solve takes more iterations (0 = automatic: 1.5 × the first
+                                  ///< solve's after the last rebuild, plus 2)
   int strain_limit_sweeps = 192;  ///< Gauss–Seidel sweeps of the strain limiter per step at most
                                   ///< (it stops once no edge is more than a quarter of the limit
                                   ///< out of range)

@@ -84,6 +84,9 @@ class ClothSystem {
   int limit_strain(Points& x, double limit, int sweeps,
                    const std::vector<char>* held = nullptr) const;
 
+  /// How many times the (multigrid or Cholesky) preconditioner has been built (for tests).
+  int preconditioner_builds() const { return preconditioner_builds_; }
+
   double max_strain(const Points& x) const;
   double min_collider_distance(const Points& x) const;
   double kinetic_energy(const Points& v) const;
@@ -122,8 +125,9 @@ class ClothSystem {
 
   // (Incomplete or complete) sparse-Cholesky preconditioner of the filtered matrix
   // S A S + (I − S), refreshed every `refactor_interval` steps, when h changes, or when the CG
-  // slows down. With the complete factor of the current step's matrix the filtered PCG converges
-  // in one iteration; a factor a few steps old still needs only a handful.
+  // slows down (the multigrid one on every step, unless its last solve took ≤ 2 iterations). With
+  // the complete factor of the current step's matrix the filtered PCG converges in one iteration; a
+  // factor a few steps old still needs only a handful.
   struct BlockPos {
     int i, j, p;  // block (i, j) starts at offset p within the columns of block column j
   };
@@ -143,6 +147,11 @@ class ClothSystem {
   mutable double chol_h_ = 0;
   mutable int chol_age_ = 0;
   mutable int last_iterations_ = 0;
+  mutable std::vector<Mat3> chol_filter_;  // the filters the multigrid was last built with
+  mutable int preconditioner_builds_ = 0;
+  /// The multigrid is kept for the next step while a solve with it takes at most this many
+  /// CG iterations (and the filters and h are unchanged); else rebuilt on every step.
+  static constexpr int kMultigridReuseIterations = 2;
   std::vector<int> vertex_edge_start_;  // N + 1 offsets into vertex_edges_
   std::vector<int> vertex_edges_;       // edges around each vertex, ascending
   mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
