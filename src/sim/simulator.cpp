@@ -28,7 +28,6 @@ struct ClothSimulator::Impl {
   Points x, v;
   double t = 0;
   int frame = 0;
-  std::vector<char> state;           // detail::ContactState per vertex (released)
   Eigen::VectorXd normal_force;      // contact force per vertex at the last step's end (N)
   Eigen::VectorXd accel;             // last Δv / h, warm start of the next CG
   std::optional<SelfCollider> self;  // with solver.self_collision
@@ -41,7 +40,6 @@ struct ClothSimulator::Impl {
     } else {
       v = Points::Zero(3, n);
     }
-    state.assign(static_cast<std::size_t>(n), detail::kFree);
     if (s.solver.self_collision) {
       Eigen::VectorXd inv = system.mass().cwiseInverse();
       for (const auto& p : s.pins)
@@ -81,7 +79,6 @@ struct ClothSimulator::Impl {
   void take(detail::StepOutcome& r) {
     x = std::move(r.x);
     v = std::move(r.v);
-    state = std::move(r.state);
     normal_force = std::move(r.normal_force);
   }
 };
@@ -114,7 +111,7 @@ FrameStats ClothSimulator::current_stats() const {
 
 ClothSimulator::StepReport ClothSimulator::step_once(double h) {
   Impl& s = *impl_;
-  auto r = s.system.step(s.x, s.v, s.t, h, s.state, &s.normal_force);
+  auto r = s.system.step(s.x, s.v, s.t, h, &s.normal_force);
   StepReport out;
   out.cg_iterations = r.cg_iterations;
   out.cg_converged = r.cg_converged;
@@ -138,11 +135,9 @@ FrameStats ClothSimulator::step() {
   std::function<void(double, int)> advance = [&](double h, int depth) {
     const Points x0 = s.x, v0 = s.v;
     const double t0 = s.t;
-    const auto state0 = s.state;
     const Eigen::VectorXd normal_force0 = s.normal_force;
     const Eigen::VectorXd guess = s.accel.size() ? Eigen::VectorXd(s.accel * h) : Eigen::VectorXd();
-    auto r = s.system.step(s.x, s.v, s.t, h, s.state, &s.normal_force,
-                           s.accel.size() ? &guess : nullptr);
+    auto r = s.system.step(s.x, s.v, s.t, h, &s.normal_force, s.accel.size() ? &guess : nullptr);
     st.cg_iterations += r.cg_iterations;
     const bool fatal = !r.finite || r.too_fast;
     // At the smallest step a converged, finite step is kept even with strain or contact slightly
@@ -185,7 +180,6 @@ FrameStats ClothSimulator::step() {
     s.x = x0;
     s.v = v0;
     s.t = t0;
-    s.state = state0;
     s.normal_force = normal_force0;
     advance(0.5 * h, depth + 1);
     advance(0.5 * h, depth + 1);

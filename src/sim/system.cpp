@@ -353,7 +353,7 @@ void ClothSystem::assemble(const Points& x, const Points& v, double t, double h,
 }
 
 Filter ClothSystem::constraints(const Points& x, const Points& v, double t, double h,
-                                const std::vector<char>& state, std::vector<int>* contact_of,
+                                const Eigen::VectorXd* normal_force, std::vector<int>* contact_of,
                                 std::vector<Vec3>* contact_normal) const {
   Filter flt;
   flt.s.assign(static_cast<std::size_t>(n_), Mat3::Identity());
@@ -361,6 +361,8 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
   if (contact_of) contact_of->assign(static_cast<std::size_t>(n_), -1);
   if (contact_normal) contact_normal->assign(static_cast<std::size_t>(n_), Vec3::Zero());
   const double thick = scene_.solver.thickness;
+  const bool carried = normal_force && normal_force->size() == n_;
+  const auto pulled = [&](Index i) { return carried && (*normal_force)(i) < 0; };
   for (Index i = 0; i < n_; ++i) {
     const int p = pinned_[static_cast<std::size_t>(i)];
     if (p >= 0) {
@@ -382,7 +384,7 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
       // a step and being pushed back: rest jitter) or would cross it during the step.
       const bool near = d < 1.01 * thick || d + h * vn < thick;
       if (!near) continue;
-      if (state[static_cast<std::size_t>(i)] == kReleased && d >= 0) continue;
+      if (pulled(i) && d >= 0) continue;
       if (d < best_d) {
         best_d = d;
         best = static_cast<int>(c);
@@ -416,7 +418,7 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
 }
 
 StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double h,
-                              const std::vector<char>& state, const Eigen::VectorXd* normal_force,
+                              const Eigen::VectorXd* normal_force,
                               const Eigen::VectorXd* guess) const {
   StepOutcome out;
   Eigen::VectorXd b;
@@ -424,7 +426,7 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   const Eigen::SparseMatrix<double>& A = pattern_;
   std::vector<int> contact_of;
   std::vector<Vec3> contact_normal;
-  const Filter flt = constraints(x, v, t, h, state, &contact_of, &contact_normal);
+  const Filter flt = constraints(x, v, t, h, normal_force, &contact_of, &contact_normal);
   const auto friction_of = [&](Index i) {
     return scene_.colliders[static_cast<std::size_t>(contact_of[static_cast<std::size_t>(i)])]
         .friction;
@@ -441,35 +443,40 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   // above friction. (Sticking contacts before — all three components prescribed while a
   // per-vertex test held — froze the strain limiter's 0.8 % into a landed sheet for good.)
   const bool implicit_friction = !scene_.solver.self_collision;
-  enum : char { kNoRub = 0, kViscous = 1, kSliding = 2 };
-  std::vector<char> rubbed(static_cast<std::size_t>(n_), kNoRub);
-  if (implicit_friction && normal_force && normal_force->size() == n_) {
-    double* av = pattern_.valuePtr();
-    const double vs = scene_.solver.static_friction_speed;
-    for (Index i = 0; i < n_; ++i) {
-      const double fn = (*normal_force)(i);
-      if (contact_of[static_cast<std::size_t>(i)] < 0 || fn <= 0) continue;
-      const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
-      Mat3 jac = Mat3::Identity() - nrm * nrm.transpose();
-      const Vec3 vt = jac * v.col(i);
+  const double vs = scene_.solver.static_friction_speed;
+  enum class Rub { None, Viscous, Sliding };
+  const bool carried = normal_force && normal_force->size() == n_;
+  // Which friction the solve gives vertex i (from its start velocity and last normal force).
+  const auto rub_of = [&](Index i) {
+    if (!implicit_friction || !carried || contact_of[static_cast<std::size_t>(i)] < 0 ||
+        (*normal_force)(i) <= 0)
+      return Rub::None;
+    const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
+    const Vec3 vt = (Mat3::Identity() - nrm * nrm.transpose()) * v.col(i);
+    return vt.norm() <= vs ? Rub::Viscous : Rub::Sliding;
+  };
+  double* av = pattern_.valuePtr();
+  for (Index i = 0; i < n_; ++i) {
+    const Rub rub = rub_of(i);
+    if (rub == Rub::None) continue;
+    const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
+    Mat3 jac = Mat3::Identity() - nrm * nrm.transpose();
+    const Vec3 vt = jac * v.col(i);
+    const double mu_fn = friction_of(i) * (*normal_force)(i);
+    Vec3 force;
+    if (rub == Rub::Viscous) {
+      jac *= mu_fn / vs;
+      force = -(mu_fn / vs) * vt;
+    } else {
       const double speed = vt.norm();
-      const double mu_fn = friction_of(i) * fn;
-      Vec3 force;
-      if (speed <= vs) {
-        jac *= mu_fn / vs;
-        force = -(mu_fn / vs) * vt;
-        rubbed[static_cast<std::size_t>(i)] = kViscous;
-      } else {
-        const Vec3 dir = vt / speed;
-        jac = (mu_fn / speed) * (jac - dir * dir.transpose());
-        force = -mu_fn * dir;
-        rubbed[static_cast<std::size_t>(i)] = kSliding;
-      }
-      const auto& br = diag_blocks_[static_cast<std::size_t>(i)];
-      for (int col = 0; col < 3; ++col)
-        for (int r = 0; r < 3; ++r) av[br.o[static_cast<std::size_t>(col)] + r] += h * jac(r, col);
-      b.segment<3>(3 * i) += h * force;
+      const Vec3 dir = vt / speed;
+      jac = (mu_fn / speed) * (jac - dir * dir.transpose());
+      force = -mu_fn * dir;
     }
+    const auto& br = diag_blocks_[static_cast<std::size_t>(i)];
+    for (int col = 0; col < 3; ++col)
+      for (int r = 0; r < 3; ++r) av[br.o[static_cast<std::size_t>(col)] + r] += h * jac(r, col);
+    b.segment<3>(3 * i) += h * force;
   }
   PcgOptions po;
   po.tolerance = resolve_cg_tolerance(scene_.solver.cg_tolerance, scene_.solver.preconditioner);
@@ -499,7 +506,6 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   const Eigen::VectorXd& dv = sol.x;
   out.v = v;
   out.x = x;
-  out.state.assign(static_cast<std::size_t>(n_), kFree);
   out.normal_force = Eigen::VectorXd::Zero(n_);
   std::vector<char> held(static_cast<std::size_t>(n_), 0);
   // Known limitation: with self-collision the contacts keep the Coulomb clamp below on every step
@@ -509,7 +515,6 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   // criterion (32×32: 20 steps per frame instead of 1.9 with the sticking contacts of before); see
   // docs/simulation.md.
   const double thick = scene_.solver.thickness;
-  const double vs = scene_.solver.static_friction_speed;
   for (Index i = 0; i < n_; ++i) {
     Vec3 vi = v.col(i) + dv.segment<3>(3 * i);
     const int c = contact_of[static_cast<std::size_t>(i)];
@@ -517,20 +522,19 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
       const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
       const Vec3 j = impulse.segment<3>(3 * i);
       const double jn = j.dot(nrm);
-      char& next = out.state[static_cast<std::size_t>(i)];
-      if (jn < 0) next = kReleased;  // pulling: let go next step
-      // The next step's friction budget. (Less the momentum that stopped the normal velocity —
-      // not pressing a landing's impact again — it let the 16×16 drape creep 26 mm off the
-      // sphere's axis over 10 s instead of 1.4 mm, with the drop's footprint no closer to 32×32's.)
-      out.normal_force(i) = std::max(jn, 0.0) / h;
+      // The next step's friction budget, or (negative) a pull: let go next step. (Less the
+      // momentum that stopped the normal velocity — not pressing a landing's impact again — it let
+      // the 16×16 drape creep 26 mm off the sphere's axis over 10 s instead of 1.4 mm, with the
+      // drop's footprint no closer to 32×32's.)
+      out.normal_force(i) = jn / h;
       const Vec3 vt = vi - vi.dot(nrm) * nrm;
       const double lt = vt.norm();
-      const char rub = rubbed[static_cast<std::size_t>(i)];
-      if (rub != kNoRub) {
+      const Rub rub = rub_of(i);
+      if (rub != Rub::None) {
         // Friction was in the solve. A slide it reversed (its full μ F_n over the step was more
         // than the momentum left) it stopped; a contact it holds (slower than v_s) is held in the
         // limiter.
-        if (rub == kSliding && vt.dot(v.col(i)) < 0) {
+        if (rub == Rub::Sliding && vt.dot(v.col(i)) < 0) {
           vi = vi.dot(nrm) * nrm;
           held[static_cast<std::size_t>(i)] = 1;
         } else if (lt <= vs) {
@@ -639,11 +643,10 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
                        std::abs(h - chol_h_) <= 1e-9 * h && flt.s == chol_filter_;
     if (reuse) return false;
     chol_filter_ = flt.s;
+  } else if (chol_valid_ && h == chol_h_ && chol_age_ <= scene_.solver.refactor_interval &&
+             last_iterations_ <= slow) {
+    return false;  // the factor is still fresh
   }
-  const bool every_step = kind == PreconditionerType::Multigrid;
-  const bool stale = every_step || !chol_valid_ || h != chol_h_ ||
-                     chol_age_ > scene_.solver.refactor_interval || last_iterations_ > slow;
-  if (!stale) return false;
   ++preconditioner_builds_;
   if (!chol_analyzed_) tilde_ = A;
   const int* outer = A.outerIndexPtr();

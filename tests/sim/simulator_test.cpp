@@ -224,13 +224,12 @@ TEST(ClothSystem, MultigridIsKeptWhileItsSolvesTakeOneOrTwoIterations) {
   {
     detail::ClothSystem sys(s);
     Points x = sys.pinned_start_positions(), v = Points::Zero(3, x.cols());
-    std::vector<char> state(static_cast<std::size_t>(x.cols()), detail::kFree);
     Eigen::VectorXd accel;
     int expected = 0, last = 0;
     for (int k = 0; k < 8; ++k) {
       const double h = 1.0 / 24;
       const Eigen::VectorXd guess = accel.size() ? Eigen::VectorXd(accel * h) : Eigen::VectorXd();
-      auto r = sys.step(x, v, h * k, h, state, accel.size() ? &guess : nullptr);
+      auto r = sys.step(x, v, h * k, h, nullptr, accel.size() ? &guess : nullptr);
       ASSERT_TRUE(r.acceptable()) << r.problem;
       if (k == 0 || last > 2) ++expected;  // built on the first step and after a solve over 2
       EXPECT_EQ(sys.preconditioner_builds(), expected) << "step " << k;
@@ -247,9 +246,8 @@ TEST(ClothSystem, MultigridIsKeptWhileItsSolvesTakeOneOrTwoIterations) {
   for (int i = 0; i < 24; ++i) s.pins.push_back(PinSet{{i}, {}});
   detail::ClothSystem sys(s);
   Points x = sys.pinned_start_positions(), v = Points::Zero(3, x.cols());
-  std::vector<char> state(static_cast<std::size_t>(x.cols()), detail::kFree);
   for (int k = 0; k < 6; ++k) {
-    auto r = sys.step(x, v, k / 24.0, 1.0 / 24, state);
+    auto r = sys.step(x, v, k / 24.0, 1.0 / 24);
     ASSERT_TRUE(r.acceptable()) << r.problem;
     EXPECT_GT(r.cg_iterations, 2);
     x = r.x;

@@ -18,21 +18,15 @@
 
 namespace clothmix::sim::detail {
 
-/// Per-vertex contact state carried from one step to the next.
-enum ContactState : char {
-  kFree = 0,      ///< no contact last step, or a contact that pushed
-  kReleased = 1,  ///< the contact pulled last step: ignored this step unless penetrating
-};
-
 /// What made a step not acceptable (the first check that failed, in the order of the checks).
 enum class StepProblem { None, Unstable, Cg, Strain, Collider, SelfCollision };
 
 struct StepOutcome {
   Points x, v;
   Eigen::VectorXd dv;            // the solved velocity change (3N), for warm starts
-  std::vector<char> state;       // ContactState per vertex for the next step
   Eigen::VectorXd normal_force;  // N: contact force (N) along the normal at the end of the step,
-                                 // 0 off contact: the next step's friction budget
+                                 // 0 off contact: the next step's friction budget; negative for a
+                                 // contact that pulled, which the next step lets go
   int cg_iterations = 0;
   bool cg_converged = false;
   bool finite = true;
@@ -60,17 +54,19 @@ class ClothSystem {
                 Eigen::SparseMatrix<double>& A, Eigen::VectorXd& b,
                 Eigen::VectorXd* f = nullptr) const;
   /// Filter constraints (pins, contacts) for a step from (x, v) at time t with step h.
-  /// `state` (ContactState per vertex): a released vertex is not a contact unless it penetrates;
-  /// any other contact gets the 1D normal filter S = I − nnᵀ with z landing it at the thickness
-  /// (friction is a force in the solve, `step`).
+  /// `normal_force` (N, optional): the previous step's StepOutcome::normal_force; a vertex whose
+  /// contact pulled (negative) is not a contact unless it penetrates. Any other contact gets the
+  /// 1D normal filter S = I − nnᵀ with z landing it at the thickness (friction is a force in the
+  /// solve, `step`).
   Filter constraints(const Points& x, const Points& v, double t, double h,
-                     const std::vector<char>& state, std::vector<int>* contact_of = nullptr,
+                     const Eigen::VectorXd* normal_force, std::vector<int>* contact_of = nullptr,
                      std::vector<Vec3>* contact_normal = nullptr) const;
   /// One step (no step-size control). `normal_force` (N, optional): the previous step's
-  /// StepOutcome::normal_force, which sets the friction of the contacts that carried it.
+  /// StepOutcome::normal_force, which sets the friction of the contacts that pressed and releases
+  /// those that pulled.
   /// `guess` (3N, optional) warm-starts the CG.
   StepOutcome step(const Points& x, const Points& v, double t, double h,
-                   const std::vector<char>& state, const Eigen::VectorXd* normal_force = nullptr,
+                   const Eigen::VectorXd* normal_force = nullptr,
                    const Eigen::VectorXd* guess = nullptr) const;
   /// Strain limiting (Provot 1995; Bridson et al. 2002): Gauss–Seidel sweeps that shorten every
   /// edge stretched beyond (1 + limit) l0, moving vertices in inverse proportion to their mass
