@@ -2,7 +2,7 @@
 //   clothmix_sim_bench [--frames F] [--res 16,32,64] [--scenes flag,drop,drape] [--csv]
 //                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
 //                      [--refactor-its N] [--tol X]
-//                      [--sweeps N] [--levels N] [--held-weight W]
+//                      [--sweeps N] [--levels N] [--held-weight W] [--strain-limit S]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
 // retries, p99 and max edge strain over the run, min collider distance.
 #include <fmt/format.h>
@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   int sweeps = -1;        // solver.strain_limit_sweeps override
   int levels = -1;        // solver.strain_limit_levels override
   double held = -1;       // solver.limiter_held_weight override
+  double limit = -1;      // material.strain_limit override (a fraction: 0.008 = 0.8 %)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -71,12 +72,15 @@ int main(int argc, char** argv) {
       levels = std::atoi(argv[++i]);
     else if (a == "--held-weight" && i + 1 < argc)
       held = std::atof(argv[++i]);
+    else if (a == "--strain-limit" && i + 1 < argc)
+      limit = std::atof(argv[++i]);
     else {
       fmt::print(
           stderr,
           "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
           "[--material M] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N] "
-          "[--refactor-its N] [--tol X] [--sweeps N] [--levels N] [--held-weight W]\n");
+          "[--refactor-its N] [--tol X] [--sweeps N] [--levels N] [--held-weight W] "
+          "[--strain-limit S]\n");
       return 2;
     }
   }
@@ -107,6 +111,7 @@ int main(int argc, char** argv) {
       if (sweeps >= 0) scene.solver.strain_limit_sweeps = sweeps;
       if (levels >= 0) scene.solver.strain_limit_levels = levels;
       if (held >= 0) scene.solver.limiter_held_weight = held;
+      if (limit >= 0) scene.material.strain_limit = limit;
       sim::SimResult result;
       const std::clock_t cpu0 = std::clock();
       try {
