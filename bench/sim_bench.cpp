@@ -3,11 +3,14 @@
 //                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
 //                      [--refactor-its N] [--tol X]
 //                      [--sweeps N] [--levels N] [--held-weight W] [--strain-limit S]
+//                      [--hash]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
-// retries, p99 and max edge strain over the run, min collider distance.
+// retries, p99 and max edge strain over the run, min collider distance. `--hash` adds a line per
+// run with an FNV-1a hash of every frame's positions (bit-for-bit A/B of two builds).
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <ctime>
 #include <sstream>
@@ -46,6 +49,7 @@ int main(int argc, char** argv) {
   int levels = -1;        // solver.strain_limit_levels override
   double held = -1;       // solver.limiter_held_weight override
   double limit = -1;      // material.strain_limit override (a fraction: 0.008 = 0.8 %)
+  bool hash = false;      // also print a hash of the positions of every frame
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -74,13 +78,15 @@ int main(int argc, char** argv) {
       held = std::atof(argv[++i]);
     else if (a == "--strain-limit" && i + 1 < argc)
       limit = std::atof(argv[++i]);
+    else if (a == "--hash")
+      hash = true;
     else {
       fmt::print(
           stderr,
           "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
           "[--material M] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N] "
           "[--refactor-its N] [--tol X] [--sweeps N] [--levels N] [--held-weight W] "
-          "[--strain-limit S]\n");
+          "[--strain-limit S] [--hash]\n");
       return 2;
     }
   }
@@ -146,6 +152,14 @@ int main(int argc, char** argv) {
             "{:>9.2f}\n",
             name, r, scene.mesh.vertex_count(), ms, steps / nf, cg / nf, retries, 100 * st.p99,
             100 * st.max, mind, cpu_ms);
+      if (hash) {
+        std::uint64_t hv = 14695981039346656037ull;
+        const auto* bytes = reinterpret_cast<const unsigned char*>(result.motion.X.data());
+        for (std::size_t k = 0;
+             k < sizeof(double) * static_cast<std::size_t>(result.motion.X.size()); ++k)
+          hv = (hv ^ bytes[k]) * 1099511628211ull;
+        fmt::print("hash {} {} {:016x}\n", name, r, hv);
+      }
       std::fflush(stdout);
     }
   }

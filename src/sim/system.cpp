@@ -185,6 +185,22 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
     }
   }
 
+  // For each block (j, i) of block column i, the offset of block (i, j) within block column j
+  // (the pattern is symmetric), for `contact_impulse`.
+  row_block_start_.resize(static_cast<std::size_t>(n_) + 1);
+  row_block_offset_.reserve(all_blocks_.size());
+  for (Index i = 0; i < n_; ++i) {
+    row_block_start_[static_cast<std::size_t>(i)] = static_cast<int>(row_block_offset_.size());
+    const int begin = pattern_.outerIndexPtr()[3 * i];
+    const int end = pattern_.outerIndexPtr()[3 * i + 1];
+    for (int k = begin; k < end; k += 3) {
+      const int j = pattern_.innerIndexPtr()[k] / 3;
+      row_block_offset_.push_back(ref(static_cast<int>(i), j).o[0] -
+                                  pattern_.outerIndexPtr()[3 * j]);
+    }
+  }
+  row_block_start_[static_cast<std::size_t>(n_)] = static_cast<int>(row_block_offset_.size());
+
   // Gust modes: frozen turbulence convected with the mean wind, seeded.
   Rng rng(scene_.wind.seed);
   const auto& w = scene_.wind;
@@ -245,6 +261,28 @@ void ClothSystem::add_block(const BlockRef& ref, const Eigen::Ref<const Eigen::M
   }
 }
 
+Vec3 ClothSystem::contact_impulse(int i, const Eigen::VectorXd& dv,
+                                  const Eigen::VectorXd& b) const {
+  // Row i of A Δv − b summed as the column-major product `A * dv - b` sums it (the columns in
+  // ascending order, from +0), so the result is that product's, bit for bit.
+  const int* outer = pattern_.outerIndexPtr();
+  const int* inner = pattern_.innerIndexPtr();
+  const double* av = pattern_.valuePtr();
+  const int begin = outer[3 * i], end = outer[3 * i + 1];
+  double y[3] = {0.0, 0.0, 0.0};
+  for (int k = begin; k < end; k += 3) {
+    const int j = inner[k] / 3;
+    const int p = row_block_offset_[static_cast<std::size_t>((k - begin) / 3) +
+                                    static_cast<std::size_t>(row_block_start_[i])];
+    for (int c = 0; c < 3; ++c) {
+      const double xc = dv(3 * j + c);
+      const double* col = av + outer[3 * j + c] + p;
+      for (int r = 0; r < 3; ++r) y[r] += col[r] * xc;
+    }
+  }
+  return Vec3(y[0] - b(3 * i), y[1] - b(3 * i + 1), y[2] - b(3 * i + 2));
+}
+
 void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double t, double h,
                                         Eigen::VectorXd& b, Eigen::VectorXd* f_out,
                                         Eigen::SparseMatrix<double>* A_out) const {
@@ -256,12 +294,15 @@ void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double
   values.setZero();
   double* val = pattern_.valuePtr();
   b = Eigen::VectorXd::Zero(3 * n_);
-  Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n_);
+  // The total force is summed only when asked for (`assemble(..., f)`; the step does not).
+  const bool want_f = f_out != nullptr;
+  Eigen::VectorXd f;
+  if (want_f) f = Eigen::VectorXd::Zero(3 * n_);
   const double h2 = h * h;
   for (Index i = 0; i < n_; ++i) {
     const auto& br = diag_blocks_[static_cast<std::size_t>(i)];
     for (int c = 0; c < 3; ++c) val[br.o[static_cast<std::size_t>(c)] + c] += mass_(i);
-    f.segment<3>(3 * i) += mass_(i) * scene_.gravity;
+    if (want_f) f.segment<3>(3 * i) += mass_(i) * scene_.gravity;
   }
   const Index nt = m.triangle_count();
   Vec9 xl, vl;
@@ -302,7 +343,7 @@ void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double
     const Vec9 bl = h * fl - h2 * K.lazyProduct(vl);
     for (int a = 0; a < 3; ++a) {
       b.segment<3>(3 * idx[a]) += bl.segment<3>(3 * a);
-      f.segment<3>(3 * idx[a]) += fl.segment<3>(3 * a);
+      if (want_f) f.segment<3>(3 * idx[a]) += fl.segment<3>(3 * a);
       for (int bb = 0; bb < 3; ++bb)
         add_block(tri_blocks_[static_cast<std::size_t>(9 * t_i + 3 * a + bb)], Al, 3 * a, 3 * bb,
                   val);
@@ -329,7 +370,7 @@ void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double
     const Vec12 be = h * fe - h2 * (K * ve);
     for (int a = 0; a < 4; ++a) {
       b.segment<3>(3 * idx[a]) += be.segment<3>(3 * a);
-      f.segment<3>(3 * idx[a]) += fe.segment<3>(3 * a);
+      if (want_f) f.segment<3>(3 * idx[a]) += fe.segment<3>(3 * a);
       for (int bb = 0; bb < 4; ++bb) {
         const auto& br =
             bend_blocks_[16 * k + 4 * static_cast<std::size_t>(a) + static_cast<std::size_t>(bb)];
@@ -343,7 +384,7 @@ void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double
   // Gravity and the mass term's contribution to b: h f_gravity.
   for (Index i = 0; i < n_; ++i) b.segment<3>(3 * i) += h * mass_(i) * scene_.gravity;
   if (A_out) *A_out = pattern_;
-  if (f_out) *f_out = f;
+  if (f_out) *f_out = std::move(f);
 }
 
 void ClothSystem::assemble(const Points& x, const Points& v, double t, double h,
@@ -499,7 +540,8 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
                  : filtered_pcg(A, b, flt, po, guess, pre);
   out.cg_iterations = sol.report.iterations;
   // Constraint impulses A Δv − b (N·s) on the constrained components: contact force and friction.
-  Eigen::VectorXd impulse = A * sol.x - b;
+  // Only the contacts' rows are read below, so only those are formed (`contact_impulse`): a full
+  // product read the whole matrix on every step, also on the steps without any contact.
   last_iterations_ = sol.report.iterations;
   if (rebuilt) fresh_iterations_ = sol.report.iterations;
   out.cg_converged = sol.report.converged;
@@ -520,7 +562,7 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     const int c = contact_of[static_cast<std::size_t>(i)];
     if (c >= 0) {
       const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
-      const Vec3 j = impulse.segment<3>(3 * i);
+      const Vec3 j = contact_impulse(static_cast<int>(i), sol.x, b);
       const double jn = j.dot(nrm);
       // The next step's friction budget, or (negative) a pull: let go next step. (Less the
       // momentum that stopped the normal velocity — not pressing a landing's impact again — it let

@@ -160,6 +160,38 @@ TEST(ClothSimulator, ClothAtRestOnTheGroundStaysAbove) {
   EXPECT_NEAR(r.frames.back().min_collider_distance, s.solver.thickness, 1e-6);
 }
 
+// The step forms the constraint impulse A Δv − b only on the contacts' rows; each contact's
+// normal force must be the full product's row, bit for bit (a tilted, stretched sheet landing on
+// the ground with wind, so the rows mix every kind of block).
+TEST(ClothSystem, ContactForceIsTheFullProductsRow) {
+  Scene s = small_sheet(7, 0.004);
+  s.colliders.push_back(Collider{});
+  s.wind.velocity = Vec3(3, 0, 1);
+  detail::ClothSystem sys(s);
+  Rng rng(5);
+  Points x = s.mesh.V, v = Points::Zero(3, x.cols());
+  for (Index i = 0; i < x.cols(); ++i) {
+    x.col(i) += Vec3(0.02 * rng.normal(), 0.01 * x(0, i) + 0.002 * rng.uniform(), 0.0);
+    x(0, i) *= 1.05;
+    v.col(i) = Vec3(0.3 * rng.normal(), -1.0 + 0.2 * rng.normal(), 0.3 * rng.normal());
+  }
+  const double h = 1.0 / 48;
+  const auto out = sys.step(x, v, 0.1, h);
+  Eigen::SparseMatrix<double> A;
+  Eigen::VectorXd b;
+  sys.assemble(x, v, 0.1, h, A, b);
+  const Eigen::VectorXd full = A * out.dv - b;
+  int contacts = 0, pressing = 0;
+  for (Index i = 0; i < x.cols(); ++i) {
+    if (out.normal_force(i) == 0) continue;
+    ++contacts;
+    if (out.normal_force(i) > 0) ++pressing;
+    EXPECT_EQ(out.normal_force(i), full(3 * i + 1) / h) << "vertex " << i;  // ground: n = +y
+  }
+  EXPECT_GT(contacts, 10);
+  EXPECT_GT(pressing, 0);
+}
+
 TEST(ClothSimulator, SameSceneGivesTheSameBits) {
   Scene s = small_sheet(6, 1.0);
   s.wind.velocity = Vec3(4, 0, 1);

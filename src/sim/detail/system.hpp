@@ -98,6 +98,8 @@ class ClothSystem {
                              Eigen::SparseMatrix<double>* A) const;
   void add_block(const BlockRef& ref, const Eigen::Ref<const Eigen::MatrixXd>& H, int r0, int c0,
                  double* values) const;
+  /// Rows 3i..3i+2 of A dv − b (A: the assembled `pattern_`).
+  Vec3 contact_impulse(int i, const Eigen::VectorXd& dv, const Eigen::VectorXd& b) const;
 
   Scene scene_;
   Index n_ = 0;
@@ -128,6 +130,8 @@ class ClothSystem {
     int i, j, p;  // block (i, j) starts at offset p within the columns of block column j
   };
   std::vector<BlockPos> all_blocks_;
+  std::vector<int> row_block_start_;   // N + 1 offsets into row_block_offset_
+  std::vector<int> row_block_offset_;  // per block (j, i) of column i: offset of (i, j) in column j
   /// Rebuilds the preconditioner when stale; true when it did.
   bool refresh_preconditioner(const Eigen::SparseMatrix<double>& A, const Filter& flt,
                               double h) const;
