@@ -3,7 +3,7 @@
 //                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
 //                      [--refactor-its N] [--tol X]
 //                      [--sweeps N] [--levels N] [--held-weight W] [--strain-limit S]
-//                      [--hash]
+//                      [--self-strain-check 0|1] [--hash]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
 // retries, p99 and max edge strain over the run, min collider distance. `--hash` adds a line per
 // run with an FNV-1a hash of every frame's positions (bit-for-bit A/B of two builds).
@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   int levels = -1;        // solver.strain_limit_levels override
   double held = -1;       // solver.limiter_held_weight override
   double limit = -1;      // material.strain_limit override (a fraction: 0.008 = 0.8 %)
+  int self_check = -1;    // solver.self_strain_check override (0 / 1)
   bool hash = false;      // also print a hash of the positions of every frame
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -78,6 +79,8 @@ int main(int argc, char** argv) {
       held = std::atof(argv[++i]);
     else if (a == "--strain-limit" && i + 1 < argc)
       limit = std::atof(argv[++i]);
+    else if (a == "--self-strain-check" && i + 1 < argc)
+      self_check = std::atoi(argv[++i]);
     else if (a == "--hash")
       hash = true;
     else {
@@ -86,7 +89,7 @@ int main(int argc, char** argv) {
           "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
           "[--material M] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N] "
           "[--refactor-its N] [--tol X] [--sweeps N] [--levels N] [--held-weight W] "
-          "[--strain-limit S] [--hash]\n");
+          "[--strain-limit S] [--self-strain-check 0|1] [--hash]\n");
       return 2;
     }
   }
@@ -118,6 +121,7 @@ int main(int argc, char** argv) {
       if (levels >= 0) scene.solver.strain_limit_levels = levels;
       if (held >= 0) scene.solver.limiter_held_weight = held;
       if (limit >= 0) scene.material.strain_limit = limit;
+      if (self_check >= 0) scene.solver.self_strain_check = self_check != 0;
       sim::SimResult result;
       const std::clock_t cpu0 = std::clock();
       try {

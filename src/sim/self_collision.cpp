@@ -270,6 +270,60 @@ double min_self_distance(const Points& x, const Triangles& F, double radius) {
   return best;
 }
 
+std::vector<ProximityPair> proximity_pairs(const Points& x, const Points& v, double h,
+                                           const Triangles& F, double radius) {
+  std::vector<ProximityPair> out;
+  if (F.cols() == 0 || !(radius > 0) || !(h >= 0)) return out;
+  const Points x1 = x + h * v;
+  const double cell =
+      std::max({mean_edge_length(x, F), 2 * radius, displacement_quantile(x, x1, 0.9) + radius});
+  if (!(cell > 0) || !std::isfinite(cell)) return out;
+  // Boxes inflated by radius / 2 each overlap exactly when they are within radius of each other.
+  for (const auto& [i, t] : candidate_pairs(x, x1, F, 0.5 * radius, cell)) {
+    const int k0 = F(0, t), k1 = F(1, t), k2 = F(2, t);
+    Vec3 bary;
+    const double d = point_triangle_distance(x.col(i), x.col(k0), x.col(k1), x.col(k2), &bary);
+    if (!(d > 0)) continue;
+    const Vec3 n =
+        (x.col(i) - (bary(0) * x.col(k0) + bary(1) * x.col(k1) + bary(2) * x.col(k2))) / d;
+    const Vec3 vrel = v.col(i) - (bary(0) * v.col(k0) + bary(1) * v.col(k1) + bary(2) * v.col(k2));
+    const double approach = -vrel.dot(n);
+    if (d >= radius && d - h * approach >= radius) continue;
+    out.push_back({i, t, d, bary, n, approach});
+  }
+  return out;
+}
+
+Repulsion repulsion(const Vec12& x, const Vec12& v, double radius, double k, double c) {
+  Repulsion r;
+  Vec3 bary;
+  const Vec3 p = x.segment<3>(0);
+  const double d =
+      point_triangle_distance(p, x.segment<3>(3), x.segment<3>(6), x.segment<3>(9), &bary);
+  if (!(d > 0)) return r;
+  const Vec3 q = bary(0) * x.segment<3>(3) + bary(1) * x.segment<3>(6) + bary(2) * x.segment<3>(9);
+  const Vec3 n = (p - q) / d;
+  const Eigen::Vector4d w(1, -bary(0), -bary(1), -bary(2));
+  Vec12 g;  // ∇d = w ⊗ n (exact: the closest point is a minimum over the barycentric point)
+  for (int a = 0; a < 4; ++a) g.segment<3>(3 * a) = w(a) * n;
+  double vn = 0;
+  for (int a = 0; a < 4; ++a) vn += w(a) * n.dot(v.segment<3>(3 * a));
+  if (d >= radius) {
+    // Beyond the radius but approaching: no force now, the stiffness only, so the solve resists
+    // the part of the step's own motion that would take the pair into the band.
+    if (vn < 0) r.stiffness = k * g * g.transpose();
+    return r;
+  }
+  r.energy = 0.5 * k * (radius - d) * (radius - d);
+  r.force = k * (radius - d) * g;
+  r.stiffness = k * g * g.transpose();
+  if (vn < 0 && c > 0) {
+    r.force -= c * vn * g;
+    r.damping = c * g * g.transpose();
+  }
+  return r;
+}
+
 SelfCollider::SelfCollider(const Triangles& F, Eigen::VectorXd inverse_mass, double thickness,
                            double friction, int sweeps)
     : F_(F),

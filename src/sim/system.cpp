@@ -13,6 +13,7 @@
 #include "clothmix/core/error.hpp"
 #include "clothmix/core/rng.hpp"
 #include "clothmix/mesh/measures.hpp"
+#include "clothmix/sim/self_collision.hpp"
 
 namespace clothmix::sim::detail {
 
@@ -519,6 +520,13 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
       for (int r = 0; r < 3; ++r) av[br.o[static_cast<std::size_t>(col)] + r] += h * jac(r, col);
     b.segment<3>(3 * i) += h * force;
   }
+  // Self-collision repulsion in the solve (Baraff & Witkin 1998 §6, Bridson et al. 2002 §7.1 as
+  // forces): a damped penalty spring for every vertex–triangle pair closer than 2 · self_thickness
+  // at the start of the step, or approaching to within it during the step; see `repulsion`.
+  Eigen::SparseMatrix<double> augmented;  // A with the pair blocks outside the mesh's pattern
+  const bool repel = scene_.solver.self_collision && scene_.solver.self_repulsion;
+  if (repel) add_repulsion(x, v, h, b, augmented);
+  const Eigen::SparseMatrix<double>& As = augmented.nonZeros() > 0 ? augmented : pattern_;
   PcgOptions po;
   po.tolerance = resolve_cg_tolerance(scene_.solver.cg_tolerance, scene_.solver.preconditioner);
   po.max_iterations = scene_.solver.cg_max_iterations;
@@ -536,12 +544,19 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     }
   }
   auto sol = kind == PreconditionerType::SymmetricGaussSeidel
-                 ? sgs_.solve(A, b, flt, po, guess)
-                 : filtered_pcg(A, b, flt, po, guess, pre);
+                 ? sgs_.solve(As, b, flt, po, guess)
+                 : filtered_pcg(As, b, flt, po, guess, pre);
   out.cg_iterations = sol.report.iterations;
   // Constraint impulses A Δv − b (N·s) on the constrained components: contact force and friction.
   // Only the contacts' rows are read below, so only those are formed (`contact_impulse`): a full
-  // product read the whole matrix on every step, also on the steps without any contact.
+  // product read the whole matrix on every step, also on the steps without any contact. With
+  // repulsion blocks outside the mesh's pattern (`augmented`) the rows come from the full product.
+  Eigen::VectorXd impulse;
+  if (&As != &pattern_) impulse = As * sol.x - b;
+  const auto impulse_of = [&](Index i) -> Vec3 {
+    return impulse.size() > 0 ? Vec3(impulse.segment<3>(3 * i))
+                              : contact_impulse(static_cast<int>(i), sol.x, b);
+  };
   last_iterations_ = sol.report.iterations;
   if (rebuilt) fresh_iterations_ = sol.report.iterations;
   out.cg_converged = sol.report.converged;
@@ -562,7 +577,7 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     const int c = contact_of[static_cast<std::size_t>(i)];
     if (c >= 0) {
       const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
-      const Vec3 j = contact_impulse(static_cast<int>(i), sol.x, b);
+      const Vec3 j = impulse_of(i);
       const double jn = j.dot(nrm);
       // The next step's friction budget, or (negative) a pull: let go next step. (Less the
       // momentum that stopped the normal velocity — not pressing a landing's impact again — it let
@@ -664,6 +679,100 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   }
   out.dv = std::move(sol.x);
   return out;
+}
+
+void ClothSystem::add_repulsion(const Points& x, const Points& v, double h, Eigen::VectorXd& b,
+                                Eigen::SparseMatrix<double>& augmented) const {
+  // Every pair closer than 2 · self_thickness at the start of the step, or approaching so that it
+  // would come that close within the step, gets a damped penalty spring (`repulsion`) towards the
+  // radius. Stiffness k = κ m / h² and dashpot c = m / h (on an approach only), m the pair's mass
+  // at its contact point, 1 / (1/m_p + Σ β_a² / m_a): in one backward-Euler step an isolated pair
+  // ends with normal velocity (m v + h k (radius − d)) / (m + h c + h² k), so with κ = 64 it keeps
+  // under 2 % of its approach speed, settles within 0.3 mm (g h² / κ) of the radius under its own
+  // weight, and the spring's period, 2π h / √κ, is under one step. κ = 1 and 8 left the 40×40
+  // drape_self at 13.4 % without the pass's strain check (docs/simulation.md).
+  constexpr double kStiffness = 64;  // κ
+  const double thick = scene_.solver.self_thickness;
+  const double radius = 2 * thick;
+  const auto pairs = proximity_pairs(x, v, h, scene_.mesh.F, radius);
+  if (pairs.empty()) return;
+  const auto inv_mass = [&](int i) {
+    return pinned_[static_cast<std::size_t>(i)] >= 0 ? 0.0 : 1.0 / mass_(i);
+  };
+  double* val = pattern_.valuePtr();
+  std::vector<Eigen::Triplet<double>> extra;
+  const double h2 = h * h;
+  Vec12 xl, vl;
+  for (const auto& pr : pairs) {
+    const int idx[4] = {pr.vertex, scene_.mesh.F(0, pr.triangle), scene_.mesh.F(1, pr.triangle),
+                        scene_.mesh.F(2, pr.triangle)};
+    double wsum = inv_mass(idx[0]);
+    for (int a = 0; a < 3; ++a) wsum += pr.bary(a) * pr.bary(a) * inv_mass(idx[a + 1]);
+    if (!(wsum > 0)) continue;
+    const double m = 1.0 / wsum;
+    for (int a = 0; a < 4; ++a) {
+      xl.segment<3>(3 * a) = x.col(idx[a]);
+      vl.segment<3>(3 * a) = v.col(idx[a]);
+    }
+    const Repulsion rep = repulsion(xl, vl, radius, kStiffness * m / h2, m / h);
+    // As the elastic terms: A += h² K + h D, b += h f − h² K v.
+    const Mat12 Al = h2 * rep.stiffness + h * rep.damping;
+    const Vec12 bl = h * rep.force - h2 * (rep.stiffness * vl);
+    for (int a = 0; a < 4; ++a) {
+      b.segment<3>(3 * idx[a]) += bl.segment<3>(3 * a);
+      for (int bb = 0; bb < 4; ++bb) {
+        BlockRef br;
+        if (find_block(idx[a], idx[bb], &br)) {
+          add_block(br, Al, 3 * a, 3 * bb, val);
+        } else {
+          for (int cc = 0; cc < 3; ++cc)
+            for (int r = 0; r < 3; ++r)
+              extra.emplace_back(3 * idx[a] + r, 3 * idx[bb] + cc, Al(3 * a + r, 3 * bb + cc));
+        }
+      }
+    }
+  }
+  if (extra.empty()) return;
+  // The blocks outside the pattern: A = pattern + E, merged column by column (E's blocks are
+  // full 3×3 and never in the pattern, so the result keeps the full-block layout the solvers use).
+  const Index n3 = 3 * n_;
+  Eigen::SparseMatrix<double> e(n3, n3);
+  e.setFromTriplets(extra.begin(), extra.end());
+  augmented.resize(n3, n3);
+  augmented.resizeNonZeros(pattern_.nonZeros() + e.nonZeros());
+  int* outer = augmented.outerIndexPtr();
+  int* inner = augmented.innerIndexPtr();
+  double* av = augmented.valuePtr();
+  int pos = 0;
+  for (Index j = 0; j < n3; ++j) {
+    outer[j] = pos;
+    int p = pattern_.outerIndexPtr()[j];
+    const int pe = pattern_.outerIndexPtr()[j + 1];
+    int q = e.outerIndexPtr()[j];
+    const int qe = e.outerIndexPtr()[j + 1];
+    while (p < pe || q < qe) {
+      if (q >= qe || (p < pe && pattern_.innerIndexPtr()[p] < e.innerIndexPtr()[q])) {
+        inner[pos] = pattern_.innerIndexPtr()[p];
+        av[pos++] = pattern_.valuePtr()[p++];
+      } else {
+        inner[pos] = e.innerIndexPtr()[q];
+        av[pos++] = e.valuePtr()[q++];
+      }
+    }
+  }
+  outer[n3] = pos;
+}
+
+bool ClothSystem::find_block(int a, int b, BlockRef* out) const {
+  for (int c = 0; c < 3; ++c) {
+    const int col = 3 * b + c;
+    const int* begin = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col];
+    const int* end = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col + 1];
+    const int* it = std::lower_bound(begin, end, 3 * a);
+    if (it == end || *it != 3 * a) return false;
+    out->o[static_cast<std::size_t>(c)] = static_cast<int>(it - pattern_.innerIndexPtr());
+  }
+  return true;
 }
 
 bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, const Filter& flt,

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "clothmix/mesh/grid.hpp"
 #include "clothmix/mesh/measures.hpp"
 #include "clothmix/mesh/topology.hpp"
@@ -88,6 +90,13 @@ Scene folding_sheet(bool self_collision) {
   return s;
 }
 
+// Vertex–triangle pairs the pass corrected over the run.
+long corrected_pairs(const SimResult& r) {
+  long pairs = 0;
+  for (const auto& f : r.frames) pairs += f.self_collision_pairs;
+  return pairs;
+}
+
 double min_self_distance_over(const Scene& s, const SimResult& r, double radius) {
   double mn = std::numeric_limits<double>::infinity();
   for (Index f = 0; f < r.motion.X.cols(); ++f) {
@@ -126,23 +135,34 @@ TEST(SelfCollision, VertexPassingThePlaneBesideTheFaceKeepsItsSide) {
 // A pinned triangle and a small free one standing on it, its lowest vertex 1 mm above the face:
 // the pass lifts that vertex 4 mm (under the 1 cm rejection) and so compresses its 1 cm edges by
 // 40 %, after the system's strain check. The step is rejected for that strain, and only for it.
-Scene vertex_on_a_face(double max_strain) {
+// A pinned obstacle triangle in y = 0 (normal +y) under a free triangle p, q, r, with
+// self-collision on.
+Scene over_a_pinned_face(const std::string& name, const Vec3& p, const Vec3& q, const Vec3& r) {
   Scene s;
-  s.name = "lift";
+  s.name = name;
   s.mesh.V.resize(3, 6);
-  s.mesh.V.col(0) = Vec3(-1, 0, 1);  // the obstacle, in y = 0, normal +y, pinned
+  s.mesh.V.col(0) = Vec3(-1, 0, 1);
   s.mesh.V.col(1) = Vec3(1, 0, 1);
   s.mesh.V.col(2) = Vec3(0, 0, -1);
-  s.mesh.V.col(3) = Vec3(0, 0.001, 0);  // 1 mm above the face
-  s.mesh.V.col(4) = Vec3(0, 0.011, 0);
-  s.mesh.V.col(5) = Vec3(0.01, 0.011, 0);
+  s.mesh.V.col(3) = p;
+  s.mesh.V.col(4) = q;
+  s.mesh.V.col(5) = r;
   s.mesh.F.resize(3, 2);
   s.mesh.F.col(0) << 0, 1, 2;
   s.mesh.F.col(1) << 3, 4, 5;
   s.pins.push_back(PinSet{{0, 1, 2}, {}});
-  s.frames = 2;
   s.solver.self_collision = true;
+  return s;
+}
+
+Scene vertex_on_a_face(double max_strain) {
+  // Its lowest vertex 1 mm above the face.
+  Scene s = over_a_pinned_face("lift", Vec3(0, 0.001, 0), Vec3(0, 0.011, 0), Vec3(0.01, 0.011, 0));
+  s.frames = 2;
   s.solver.self_strain_check = true;
+  // The pass's check alone: with the repulsion in the solve the vertex is lifted by the solve
+  // (to 10 mm, its edges compressed as well) and the pass has nothing to correct.
+  s.solver.self_repulsion = false;
   s.material.max_strain = max_strain;
   return s;
 }
@@ -170,9 +190,7 @@ TEST(SelfCollision, FoldingSheetKeepsItsLayersApart) {
   const SimResult r_on = simulate(on);
   ASSERT_EQ(r_on.motion.X.cols(), on.frames);
   // It did fold: the pass corrected pairs, and the sheet ends low and compact.
-  long pairs = 0;
-  for (const auto& f : r_on.frames) pairs += f.self_collision_pairs;
-  EXPECT_GT(pairs, 0);
+  EXPECT_GT(corrected_pairs(r_on), 0);
   EXPECT_GE(min_self_distance_over(on, r_on, 4 * thick), 0.5 * thick);
   EXPECT_GE(r_on.frames.back().min_self_distance, 0.5 * thick);
   for (const auto& f : r_on.frames) EXPECT_GE(f.min_collider_distance, -1e-9);
@@ -182,6 +200,137 @@ TEST(SelfCollision, FoldingSheetKeepsItsLayersApart) {
   EXPECT_LT(min_self_distance_over(off, r_off, 4 * thick), 0.5 * thick);
   // Deterministic with the pass on.
   EXPECT_EQ(simulate(on).motion.X, r_on.motion.X);
+}
+
+// The repulsion spring of the implicit solve: its force is minus the gradient of its energy, its
+// stiffness the Jacobian's positive-definite part (exact as the distance reaches the radius, where
+// the left-out curvature term k (radius − d) ∇²d vanishes), its dashpot acts on an approach only.
+TEST(SelfCollision, RepulsionForceAndJacobianMatchFiniteDifferences) {
+  const double radius = 0.01, k = 3.0, c = 0.2;
+  // p above the face of a tilted triangle (face region), then beside an edge (edge region).
+  Vec12 x;
+  x << 0.11, 0.21, 0.007, 0.0, 0.0, 0.001, 0.3, 0.02, -0.002, 0.05, 0.35, 0.003;
+  Vec12 xe = x;
+  xe.segment<3>(0) = Vec3(0.15, 0.005, 0.004);
+  {
+    Vec3 be;
+    point_triangle_distance(xe.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x.segment<3>(9),
+                            &be);
+    ASSERT_EQ(be(2), 0.0);  // closest point on the edge ab
+  }
+  for (const Vec12& x0 : {x, xe}) {
+    // A velocity that approaches (p towards the closest point, plus some tangential drift).
+    Vec3 bq;
+    const Vec3 p0 = x0.segment<3>(0);
+    const double d0 =
+        point_triangle_distance(p0, x0.segment<3>(3), x0.segment<3>(6), x0.segment<3>(9), &bq);
+    const Vec3 q0 = bq(0) * x0.segment<3>(3) + bq(1) * x0.segment<3>(6) + bq(2) * x0.segment<3>(9);
+    Vec12 v = 0.01 * Vec12::LinSpaced(-0.3, 0.4);
+    v.segment<3>(0) -= 0.5 * (p0 - q0) / d0;
+    const Repulsion r = repulsion(x0, v, radius, k, c);
+    ASSERT_GT(r.energy, 0);
+    // Force = −∇E (central differences of the energy).
+    const double eps = 1e-7;
+    for (int j = 0; j < 12; ++j) {
+      Vec12 xp = x0, xm = x0;
+      xp(j) += eps;
+      xm(j) -= eps;
+      const double g =
+          (repulsion(xp, v, radius, k, 0).energy - repulsion(xm, v, radius, k, 0).energy) /
+          (2 * eps);
+      const Vec12 spring = repulsion(x0, v, radius, k, 0).force;
+      EXPECT_NEAR(spring(j), -g, 1e-7 * spring.norm()) << j;
+    }
+    // Symmetric positive semi-definite stiffness and damping.
+    for (const Mat12& m : {r.stiffness, r.damping}) {
+      EXPECT_NEAR((m - m.transpose()).norm(), 0, 1e-12);
+      Eigen::SelfAdjointEigenSolver<Mat12> es(m);
+      EXPECT_GE(es.eigenvalues().minCoeff(), -1e-12 * std::max(1.0, m.norm()));
+    }
+    // Damping: −∂f/∂v by differences (the force is linear in v while it approaches).
+    EXPECT_GT(r.damping.norm(), 0);
+    for (int j = 0; j < 12; ++j) {
+      Vec12 vp = v, vm = v;
+      vp(j) += 1e-6;
+      vm(j) -= 1e-6;
+      const Vec12 col =
+          (repulsion(x0, vp, radius, k, c).force - repulsion(x0, vm, radius, k, c).force) / 2e-6;
+      EXPECT_NEAR((col + r.damping.col(j)).norm(), 0, 1e-6 * r.damping.norm()) << j;
+    }
+    // Separating: no dashpot.
+    EXPECT_EQ(repulsion(x0, -v, radius, k, c).damping.norm(), 0.0);
+  }
+  // Stiffness = −∂f/∂x by differences, at a distance just under the radius (the push is 1e-6 of
+  // it, so the curvature term is negligible) — the face region, moving p along the normal only
+  // changes the push, not the direction.
+  Vec12 xr = x;
+  const Vec3 a = x.segment<3>(3), b = x.segment<3>(6), cc = x.segment<3>(9);
+  const Vec3 n = (b - a).cross(cc - a).normalized();
+  Vec3 bary;
+  const double d = point_triangle_distance(x.segment<3>(0), a, b, cc, &bary);
+  xr.segment<3>(0) += (radius * (1 - 1e-6) - d) * n;
+  const Repulsion r = repulsion(xr, Vec12::Zero(), radius, k, 0);
+  ASSERT_GT(r.energy, 0);
+  Mat12 J;
+  for (int j = 0; j < 12; ++j) {
+    Vec12 xp = xr, xm = xr;
+    xp(j) += 1e-9;
+    xm(j) -= 1e-9;
+    J.col(j) = (repulsion(xp, Vec12::Zero(), radius, k, 0).force -
+                repulsion(xm, Vec12::Zero(), radius, k, 0).force) /
+               2e-9;
+  }
+  EXPECT_NEAR((J + r.stiffness).norm(), 0, 1e-4 * r.stiffness.norm());
+  // Out of range: no force; only while it approaches, the stiffness (the step's own motion into
+  // the band is resisted in the solve).
+  Vec12 far = x;
+  far(2) += 0.05;
+  Vec12 down = Vec12::Zero();
+  down(2) = -1;
+  EXPECT_EQ(repulsion(far, down, radius, k, c).energy, 0.0);
+  EXPECT_EQ(repulsion(far, down, radius, k, c).force, Vec12::Zero());
+  EXPECT_EQ(repulsion(far, down, radius, k, c).damping, Mat12::Zero());
+  EXPECT_GT(repulsion(far, down, radius, k, c).stiffness.norm(), 0);
+  EXPECT_EQ(repulsion(far, -down, radius, k, c).stiffness, Mat12::Zero());
+}
+
+// A small free triangle 9 mm above a pinned one, falling at 0.5 m/s (21 mm per step at 24 steps
+// per second: through the lower face within one step): the repulsion in the solve stops it above
+// the self-collision thickness, so the pass after the solve never corrects a pair; without the
+// repulsion the pass has to.
+Scene falling_onto_a_face(bool repulsion) {
+  Scene s = over_a_pinned_face("approach", Vec3(0, 0.009, 0.05), Vec3(0.05, 0.009, -0.03),
+                               Vec3(-0.05, 0.009, -0.03));
+  s.initial_velocity = Points::Zero(3, 6);
+  for (int i = 3; i < 6; ++i) s.initial_velocity.col(i) = Vec3(0, -0.5, 0);
+  s.frames = 24;
+  s.solver.self_repulsion = repulsion;
+  return s;
+}
+
+TEST(SelfCollision, ApproachingVertexIsStoppedByTheSolve) {
+  const Scene on = falling_onto_a_face(true);
+  const double thick = on.solver.self_thickness;
+  const SimResult r = simulate(on);
+  ASSERT_EQ(r.motion.X.cols(), on.frames);
+  EXPECT_EQ(corrected_pairs(r), 0);  // the pass had nothing to correct
+  int retries = 0;
+  for (const auto& f : r.frames) retries += f.retries;
+  EXPECT_EQ(retries, 0);
+  double lowest = 1;
+  for (Index f = 0; f < r.motion.X.cols(); ++f)
+    for (int i = 3; i < 6; ++i) lowest = std::min(lowest, r.motion.X(3 * i + 1, f));
+  EXPECT_GT(lowest, thick);
+  // At rest on the springs at the end, between the thickness and the spring's radius.
+  const Points last = frame_points(r.motion.X, r.motion.X.cols() - 1);
+  for (int i = 3; i < 6; ++i) {
+    EXPECT_GT(last(1, i), thick);
+    EXPECT_LT(last(1, i), 2 * thick);
+  }
+  EXPECT_LT(r.frames.back().kinetic_energy, 1e-6);
+  // Without the repulsion the same fall is caught by the pass.
+  const SimResult r_off = simulate(falling_onto_a_face(false));
+  EXPECT_GT(corrected_pairs(r_off), 0);
 }
 
 // drape_self in small: the shipped scene (a 1.6 m cotton sheet held vertically and tilted 8°,
@@ -204,20 +353,19 @@ double max_edge_strain(const Scene& s, const SimResult& r) {
 }
 
 // Issue 3's bound (max edge strain < 10 %) for a scene that folds onto itself, with the layers
-// kept apart. 40 × 40: at 24 × 24 and 32 × 32 the sheet does not fold onto itself within 48 frames
-// (no pair corrected; the maxima there come from the impact on the sphere), at 40 × 40 the pass
-// corrects pairs from frame 7 on. The bound needs `solver.self_strain_check` (off by default, as
-// it can halve every step in a tight pile): without it this fails (max 13.4 %: the pass
-// re-stretches edges the limiter brought back into the band; 32.6 % before the SGS
-// preconditioner), docs/simulation.md "Edge strain with self-collision".
+// kept apart, with the default settings: repulsion in the solve and the strain check after the
+// pass (`solver.self_strain_check`, on by default since the repulsion: without the repulsion the
+// check halved every step in a tight pile). 40 × 40: at 24 × 24 and 32 × 32 the sheet does not
+// fold onto itself within 48 frames (no pair corrected; the maxima there come from the impact on
+// the sphere), at 40 × 40 the pass corrects pairs from frame 7 on. Measured 9.84 % (also 9.84 %
+// with the check off; 13.4 % with neither the repulsion nor the check), docs/simulation.md
+// "Self-collision".
 TEST(SelfCollision, DrapeOntoItselfKeepsEdgeStrainBelowTenPercent) {
-  Scene s = small_drape_self(40, 48);
-  s.solver.self_strain_check = true;
+  const Scene s = small_drape_self(40, 48);
+  ASSERT_TRUE(s.solver.self_repulsion && s.solver.self_strain_check);  // the defaults
   const SimResult r = simulate(s);
   ASSERT_EQ(r.motion.X.cols(), s.frames);
-  long pairs = 0;
-  for (const auto& f : r.frames) pairs += f.self_collision_pairs;
-  EXPECT_GT(pairs, 0);  // it did fold onto itself
+  EXPECT_GT(corrected_pairs(r), 0);  // it did fold onto itself
   const double thick = s.solver.self_thickness;
   EXPECT_GE(min_self_distance_over(s, r, 4 * thick), 0.5 * thick);
   EXPECT_LT(max_edge_strain(s, r), 0.10);

@@ -155,11 +155,16 @@ struct SolverSettings {
                                         ///< triangle of the same cloth, m
   double self_friction = 0.3;           ///< Coulomb coefficient between touching layers
   int self_sweeps = 8;  ///< Gauss–Seidel sweeps of the self-collision pass per step
-  /// Also retry a step whose self-collision pass left an edge above material.max_strain (off by
-  /// default: it bounds the strain, 64×64 drape_self max 20.7 → 8.7 %, but in a pile whose pass
-  /// re-stretches the same edges every step it halves every step — 48×48 drape_self from frame 53
-  /// on, 18.5 instead of 1.47 steps per frame; docs/simulation.md, "Self-collision").
-  bool self_strain_check = false;
+  /// Also retry a step whose self-collision pass left an edge above material.max_strain. On by
+  /// default since the repulsion below holds the layers apart in the solve; without it, in a pile
+  /// whose pass re-stretched the same edges every step, the check halved every step (48×48
+  /// drape_self, 96 frames: 47 steps per frame; with the repulsion 1.24). docs/simulation.md,
+  /// "Self-collision".
+  bool self_strain_check = true;
+  /// With self_collision: a damped penalty spring in the implicit solve for every vertex–triangle
+  /// pair closer than 2 · self_thickness (or approaching to within it in the step), before the
+  /// pass (`repulsion` in self_collision.hpp; docs/simulation.md, "Self-collision").
+  bool self_repulsion = true;
 };
 
 /// Everything a run needs. Built by load_scene() or by hand.

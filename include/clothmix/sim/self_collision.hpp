@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "clothmix/core/types.hpp"
+#include "clothmix/sim/energies.hpp"
 #include "clothmix/sim/scene.hpp"
 
 namespace clothmix::sim {
@@ -24,6 +25,41 @@ double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, cons
 /// it, over the pairs closer than `radius` (m); +inf when no pair is that close. O(N + T) with a
 /// spatial hash.
 double min_self_distance(const Points& x, const Triangles& F, double radius);
+
+/// A vertex and a non-incident triangle near each other at the start of a step (repulsion in the
+/// implicit solve, docs/simulation.md "Self-collision").
+struct ProximityPair {
+  int vertex = 0;
+  int triangle = 0;
+  double distance = 0;         ///< vertex to the closest point of the triangle, m
+  Vec3 bary = Vec3::Zero();    ///< barycentric coordinates of that closest point
+  Vec3 normal = Vec3::Zero();  ///< unit, from the closest point to the vertex
+  double approach = 0;  ///< relative normal speed towards the triangle (m/s, > 0 approaching)
+};
+
+/// The vertex–triangle pairs (vertex ascending, then triangle) closer than `radius` at x, or
+/// approaching so that they would come within it during a step h at velocities v: the same
+/// spatial hash and candidates as the self-collision pass, over the boxes from x to x + h v.
+/// Pairs at distance zero (no normal) are left out.
+std::vector<ProximityPair> proximity_pairs(const Points& x, const Points& v, double h,
+                                           const Triangles& F, double radius);
+
+/// A damped penalty spring between a vertex p and the closest point q = Σ β_a x_a of a triangle,
+/// pushing them apart to `radius` along n = (p − q) / |p − q|: with w = (1, −β0, −β1, −β2) and
+/// the distance d, energy ½ k (radius − d)², force k (radius − d) w ⊗ n, and a dashpot
+/// −c (n · Σ w_a v_a) w ⊗ n on the approaching relative normal velocity only. The returned
+/// `stiffness` is the positive-definite part of −∂f/∂x, k (w wᵀ) ⊗ (n nᵀ) (the curvature term
+/// k (radius − d) ∇²d is left out), `damping` that of −∂f/∂v, c (w wᵀ) ⊗ (n nᵀ) or 0. Beyond the
+/// radius there is no force; a pair approaching there keeps the stiffness (the linearised solve
+/// then resists the step's own motion into the band) and no dashpot.
+struct Repulsion {
+  double energy = 0;
+  Vec12 force = Vec12::Zero();      ///< on p, a, b, c
+  Mat12 stiffness = Mat12::Zero();  ///< PSD
+  Mat12 damping = Mat12::Zero();    ///< PSD
+};
+/// x, v: p, a, b, c stacked (12). The closest point and n come from x.
+Repulsion repulsion(const Vec12& x, const Vec12& v, double radius, double k, double c);
 
 /// Counters of one resolve() call.
 struct SelfCollisionStats {

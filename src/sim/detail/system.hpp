@@ -96,6 +96,12 @@ class ClothSystem {
   void assemble_into_pattern(const Points& x, const Points& v, double t, double h,
                              Eigen::VectorXd& b, Eigen::VectorXd* f,
                              Eigen::SparseMatrix<double>* A) const;
+  // Adds the self-collision repulsion of the pairs near each other at (x, v) to the pattern's
+  // values and b; blocks outside the pattern go, with the pattern, into `augmented`.
+  void add_repulsion(const Points& x, const Points& v, double h, Eigen::VectorXd& b,
+                     Eigen::SparseMatrix<double>& augmented) const;
+  // The value offsets of block (a, b) when the pattern has it.
+  bool find_block(int a, int b, BlockRef* out) const;
   void add_block(const BlockRef& ref, const Eigen::Ref<const Eigen::MatrixXd>& H, int r0, int c0,
                  double* values) const;
   /// Rows 3i..3i+2 of A dv − b (A: the assembled `pattern_`).
