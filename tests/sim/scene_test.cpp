@@ -140,15 +140,15 @@ TEST(Scene, SelfCollisionKeys) {
   EXPECT_EQ(s.solver.self_thickness, 0.004);
   EXPECT_EQ(s.solver.self_friction, 0.2);
   EXPECT_EQ(s.solver.self_sweeps, 5);
-  EXPECT_TRUE(s.solver.self_strain_check);  // the defaults
+  EXPECT_FALSE(s.solver.self_strain_check);  // the defaults
   EXPECT_TRUE(s.solver.self_repulsion);
-  const Scene off = parse_scene(std::string(kMinimal) +
-                                    "[solver]\nself_collision = true\n"
-                                    "self_strain_check = false\n"
-                                    "self_repulsion = false\n",
-                                "self.toml");
-  EXPECT_FALSE(off.solver.self_strain_check);
-  EXPECT_FALSE(off.solver.self_repulsion);
+  const Scene other = parse_scene(std::string(kMinimal) +
+                                      "[solver]\nself_collision = true\n"
+                                      "self_strain_check = true\n"
+                                      "self_repulsion = false\n",
+                                  "self.toml");
+  EXPECT_TRUE(other.solver.self_strain_check);
+  EXPECT_FALSE(other.solver.self_repulsion);
   EXPECT_FALSE(parse_scene(kMinimal, "min.toml").solver.self_collision);
   const InputError e =
       parse_error(std::string(kMinimal) + "[solver]\nself_collision = true\nself_thickness = 0\n");

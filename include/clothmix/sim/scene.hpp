@@ -155,12 +155,13 @@ struct SolverSettings {
                                         ///< triangle of the same cloth, m
   double self_friction = 0.3;           ///< Coulomb coefficient between touching layers
   int self_sweeps = 8;  ///< Gauss–Seidel sweeps of the self-collision pass per step
-  /// Also retry a step whose self-collision pass left an edge above material.max_strain. On by
-  /// default since the repulsion below holds the layers apart in the solve; without it, in a pile
-  /// whose pass re-stretched the same edges every step, the check halved every step (48×48
-  /// drape_self, 96 frames: 47 steps per frame; with the repulsion 1.24). docs/simulation.md,
-  /// "Self-collision".
-  bool self_strain_check = true;
+  /// Also retry a step whose self-collision pass left an edge above material.max_strain. Off by
+  /// default: with the repulsion below it is cheap up to 96×96 (drape_self 64×64, 120 frames: max
+  /// 9.5 % instead of 10.8 %, 1.32 instead of 1.30 steps per frame), but at 128×128 the pass's
+  /// corrections in tight folds exceed the bound at every step size and the check halves to the
+  /// floor (27.7 instead of 2.3 steps per frame, 16× the CPU, max still 23.6 %).
+  /// docs/simulation.md, "Self-collision".
+  bool self_strain_check = false;
   /// With self_collision: a damped penalty spring in the implicit solve for every vertex–triangle
   /// pair closer than 2 · self_thickness (or approaching to within it in the step), before the
   /// pass (`repulsion` in self_collision.hpp; docs/simulation.md, "Self-collision").
