@@ -547,15 +547,20 @@ Bsr product_pattern(const Bsr& A, const Bsr& B, std::vector<int>& mark) {
   return C;
 }
 
+// Zeroes block column b of C and records where each of its rows sits in `pos`.
+void clear_column(Bsr& C, int b, std::vector<int>& pos) {
+  for (int q = C.start[static_cast<std::size_t>(b)]; q < C.start[static_cast<std::size_t>(b) + 1];
+       ++q) {
+    pos[static_cast<std::size_t>(C.row[static_cast<std::size_t>(q)])] = q;
+    C.val[static_cast<std::size_t>(q)].setZero();
+  }
+}
+
 // The values of C = A B on C's pattern (product_pattern(A, B)). `pos`: scratch of A.rows.
 void product_values(const Bsr& A, const Bsr& B, Bsr& C, std::vector<int>& pos) {
   pos.resize(static_cast<std::size_t>(A.rows));
   for (int b = 0; b < B.cols; ++b) {
-    for (int q = C.start[static_cast<std::size_t>(b)]; q < C.start[static_cast<std::size_t>(b) + 1];
-         ++q) {
-      pos[static_cast<std::size_t>(C.row[static_cast<std::size_t>(q)])] = q;
-      C.val[static_cast<std::size_t>(q)].setZero();
-    }
+    clear_column(C, b, pos);
     for (int q = B.start[static_cast<std::size_t>(b)]; q < B.start[static_cast<std::size_t>(b) + 1];
          ++q) {
       const Mat3& bkb = B.val[static_cast<std::size_t>(q)];
@@ -576,11 +581,7 @@ void product_values(const Bsr& A, const Bsr& B, Bsr& C, std::vector<int>& pos) {
 void identity_product_values(const Bsr& A, const Bsr& P0, Bsr& C, std::vector<int>& pos) {
   pos.resize(static_cast<std::size_t>(A.rows));
   for (int b = 0; b < P0.cols; ++b) {
-    for (int q = C.start[static_cast<std::size_t>(b)]; q < C.start[static_cast<std::size_t>(b) + 1];
-         ++q) {
-      pos[static_cast<std::size_t>(C.row[static_cast<std::size_t>(q)])] = q;
-      C.val[static_cast<std::size_t>(q)].setZero();
-    }
+    clear_column(C, b, pos);
     for (int q = P0.start[static_cast<std::size_t>(b)];
          q < P0.start[static_cast<std::size_t>(b) + 1]; ++q) {
       const int k = P0.row[static_cast<std::size_t>(q)];

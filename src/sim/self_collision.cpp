@@ -289,7 +289,7 @@ std::vector<ProximityPair> proximity_pairs(const Points& x, const Points& v, dou
     const Vec3 vrel = v.col(i) - (bary(0) * v.col(k0) + bary(1) * v.col(k1) + bary(2) * v.col(k2));
     const double approach = -vrel.dot(n);
     if (d >= radius && d - h * approach >= radius) continue;
-    out.push_back({i, t, d, bary, n, approach});
+    out.push_back({i, t, bary});
   }
   return out;
 }

@@ -151,14 +151,8 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
   }
   const auto ref = [&](int a, int b) {
     BlockRef br{};
-    for (int c = 0; c < 3; ++c) {
-      const int col = 3 * b + c;
-      const int* begin = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col];
-      const int* end = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col + 1];
-      const int* it = std::lower_bound(begin, end, 3 * a);
-      CLOTHMIX_ASSERT(it != end && *it == 3 * a, "pattern lookup");
-      br.o[static_cast<std::size_t>(c)] = static_cast<int>(it - pattern_.innerIndexPtr());
-    }
+    [[maybe_unused]] const bool found = find_block(a, b, &br);
+    CLOTHMIX_ASSERT(found, "pattern lookup");
     return br;
   };
   diag_blocks_.resize(static_cast<std::size_t>(n_));

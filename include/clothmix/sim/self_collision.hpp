@@ -31,10 +31,7 @@ double min_self_distance(const Points& x, const Triangles& F, double radius);
 struct ProximityPair {
   int vertex = 0;
   int triangle = 0;
-  double distance = 0;         ///< vertex to the closest point of the triangle, m
-  Vec3 bary = Vec3::Zero();    ///< barycentric coordinates of that closest point
-  Vec3 normal = Vec3::Zero();  ///< unit, from the closest point to the vertex
-  double approach = 0;  ///< relative normal speed towards the triangle (m/s, > 0 approaching)
+  Vec3 bary = Vec3::Zero();  ///< barycentric coordinates of the triangle's closest point
 };
 
 /// The vertex–triangle pairs (vertex ascending, then triangle) closer than `radius` at x, or
