@@ -1,5 +1,6 @@
 // Prints per-frame cost of the cloth simulator on the shipped scenes at several resolutions:
 //   clothmix_sim_bench [--frames F] [--res 16,32,64] [--scenes flag,drop,drape] [--csv]
+//                      [--material M] [--seed K]
 //                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
 //                      [--refactor-its N] [--tol X]
 //                      [--sweeps N] [--levels N] [--held-weight W] [--strain-limit S]
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> res = {"16", "32", "64", "128"};
   std::vector<std::string> scenes = {"flag", "drop", "drape"};
   std::string material;
+  long long seed = -1;  // scene seed override (the wind's gusts)
   bool csv = false;
   std::string pre;        // preconditioner override: jacobi, ichol, cholesky, multigrid
   int refactor = -1;      // solver.refactor_interval override
@@ -61,6 +63,8 @@ int main(int argc, char** argv) {
       scenes = split(argv[++i]);
     else if (a == "--material" && i + 1 < argc)
       material = argv[++i];
+    else if (a == "--seed" && i + 1 < argc)
+      seed = std::atoll(argv[++i]);
     else if (a == "--csv")
       csv = true;
     else if (a == "--pre" && i + 1 < argc)
@@ -84,12 +88,12 @@ int main(int argc, char** argv) {
     else if (a == "--hash")
       hash = true;
     else {
-      fmt::print(
-          stderr,
-          "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
-          "[--material M] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N] "
-          "[--refactor-its N] [--tol X] [--sweeps N] [--levels N] [--held-weight W] "
-          "[--strain-limit S] [--self-strain-check 0|1] [--hash]\n");
+      fmt::print(stderr,
+                 "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
+                 "[--material M] [--seed K] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] "
+                 "[--refactor N] "
+                 "[--refactor-its N] [--tol X] [--sweeps N] [--levels N] [--held-weight W] "
+                 "[--strain-limit S] [--self-strain-check 0|1] [--hash]\n");
       return 2;
     }
   }
@@ -107,6 +111,7 @@ int main(int argc, char** argv) {
       o.frames = frames;
       o.resolution = std::atoi(r.c_str());
       if (!material.empty()) o.material = material;
+      if (seed >= 0) o.seed = static_cast<std::uint64_t>(seed);
       auto scene =
           sim::load_scene(std::string(CLOTHMIX_SOURCE_DIR) + "/scenes/" + name + ".toml", o);
       if (pre == "jacobi") scene.solver.preconditioner = sim::PreconditionerType::BlockJacobi;
