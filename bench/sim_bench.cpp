@@ -4,10 +4,12 @@
 //                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
 //                      [--refactor-its N] [--tol X]
 //                      [--sweeps N] [--levels N] [--held-weight W] [--strain-limit S]
-//                      [--self-strain-check 0|1] [--hash]
+//                      [--self-strain-check 0|1] [--self-strain-rounds N] [--hash]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
-// retries, p99 and max edge strain over the run, min collider distance. `--hash` adds a line per
-// run with an FNV-1a hash of every frame's positions (bit-for-bit A/B of two builds).
+// retries, p99 and max edge strain over the run, min collider distance. A scene with
+// self-collision adds a line with the smallest frame-end self distance (mm) and the retries by
+// cause. `--hash` adds a line per run with an FNV-1a hash of every frame's positions (bit-for-bit
+// A/B of two builds).
 #include <fmt/format.h>
 
 #include <chrono>
@@ -51,6 +53,7 @@ int main(int argc, char** argv) {
   int levels = -1;        // solver.strain_limit_levels override
   double held = -1;       // solver.limiter_held_weight override
   double limit = -1;      // material.strain_limit override (a fraction: 0.008 = 0.8 %)
+  int self_rounds = -1;   // solver.self_strain_rounds override
   int self_check = -1;    // solver.self_strain_check override (0 / 1)
   bool hash = false;      // also print a hash of the positions of every frame
   for (int i = 1; i < argc; ++i) {
@@ -83,6 +86,8 @@ int main(int argc, char** argv) {
       held = std::atof(argv[++i]);
     else if (a == "--strain-limit" && i + 1 < argc)
       limit = std::atof(argv[++i]);
+    else if (a == "--self-strain-rounds" && i + 1 < argc)
+      self_rounds = std::atoi(argv[++i]);
     else if (a == "--self-strain-check" && i + 1 < argc)
       self_check = std::atoi(argv[++i]);
     else if (a == "--hash")
@@ -91,9 +96,9 @@ int main(int argc, char** argv) {
       fmt::print(stderr,
                  "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
                  "[--material M] [--seed K] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] "
-                 "[--refactor N] "
-                 "[--refactor-its N] [--tol X] [--sweeps N] [--levels N] [--held-weight W] "
-                 "[--strain-limit S] [--self-strain-check 0|1] [--hash]\n");
+                 "[--refactor N] [--refactor-its N] [--tol X] [--sweeps N] [--levels N] "
+                 "[--held-weight W] [--strain-limit S] [--self-strain-check 0|1] "
+                 "[--self-strain-rounds N] [--hash]\n");
       return 2;
     }
   }
@@ -127,6 +132,7 @@ int main(int argc, char** argv) {
       if (held >= 0) scene.solver.limiter_held_weight = held;
       if (limit >= 0) scene.material.strain_limit = limit;
       if (self_check >= 0) scene.solver.self_strain_check = self_check != 0;
+      if (self_rounds >= 0) scene.solver.self_strain_rounds = self_rounds;
       sim::SimResult result;
       const std::clock_t cpu0 = std::clock();
       try {
@@ -161,6 +167,23 @@ int main(int argc, char** argv) {
             "{:>9.2f}\n",
             name, r, scene.mesh.vertex_count(), ms, steps / nf, cg / nf, retries, 100 * st.p99,
             100 * st.max, mind, cpu_ms);
+      if (scene.solver.self_collision) {
+        double msd = HUGE_VAL;
+        for (std::size_t f = 1; f < result.frames.size(); ++f)
+          msd = std::min(msd, result.frames[f].min_self_distance);
+        int rs = 0, rc = 0, rt = 0, rg = 0, ru = 0;
+        for (std::size_t f = 1; f < result.frames.size(); ++f) {
+          rs += result.frames[f].retry_causes.self_collision;
+          rc += result.frames[f].retry_causes.collider;
+          rt += result.frames[f].retry_causes.strain;
+          rg += result.frames[f].retry_causes.cg;
+          ru += result.frames[f].retry_causes.unstable;
+        }
+        fmt::print(
+            "self {} {} min_self_distance_mm {:.3f} retries self {} collider {} strain {} cg {} "
+            "unstable {}\n",
+            name, r, 1000 * msd, rs, rc, rt, rg, ru);
+      }
       if (hash) {
         std::uint64_t hv = 14695981039346656037ull;
         const auto* bytes = reinterpret_cast<const unsigned char*>(result.motion.X.data());

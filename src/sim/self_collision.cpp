@@ -335,7 +335,8 @@ SelfCollider::SelfCollider(const Triangles& F, Eigen::VectorXd inverse_mass, dou
 }
 
 SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v1, double h,
-                                         const std::vector<Collider>& colliders) const {
+                                         const std::vector<Collider>& colliders,
+                                         std::vector<std::pair<int, int>>* candidates) const {
   SelfCollisionStats st;
   CLOTHMIX_ASSERT(x0.cols() == x1.cols() && v1.cols() == x1.cols() && inv_mass_.size() == x1.cols(),
                   "sizes");
@@ -346,11 +347,17 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
   // on the ground ends up lifted over the sweeps rather than the layer below it pushed down.
   const Eigen::VectorXd& w = inv_mass_;
 
-  // Cells about one edge long, or larger when most vertices move further than that in the step.
-  const double cell = std::max(
-      {mean_edge_length(x1, F_), 4 * thick, displacement_quantile(x0, x1, 0.9) + 2 * thick});
-  if (!std::isfinite(cell)) return st;
-  const auto pairs = candidate_pairs(x0, x1, F_, thick, cell);
+  std::vector<std::pair<int, int>> own;
+  if (!candidates || candidates->empty()) {
+    // Cells about one edge long, or larger when most vertices move further than that in the
+    // step.
+    const double cell = std::max(
+        {mean_edge_length(x1, F_), 4 * thick, displacement_quantile(x0, x1, 0.9) + 2 * thick});
+    if (!std::isfinite(cell)) return st;
+    own = candidate_pairs(x0, x1, F_, thick, cell);
+    if (candidates) *candidates = std::move(own);
+  }
+  const std::vector<std::pair<int, int>>& pairs = candidates ? *candidates : own;
   std::vector<char> hit(pairs.size(), 0);
 
   const auto push_out_of_colliders = [&](Index i) {

@@ -9,6 +9,8 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "clothmix/core/assert.hpp"
 #include "clothmix/core/error.hpp"
@@ -59,7 +61,10 @@ struct ClothSimulator::Impl {
   SelfCollisionStats resolve_self(const Points& x_prev, detail::StepOutcome& r, double h) const {
     SelfCollisionStats sc;
     if (!self || !r.finite) return sc;
-    sc = self->resolve(x_prev, r.x, r.v, h, scene.colliders);
+    const Points x_solved = scene.solver.self_strain_rounds > 0 ? r.x : Points();
+    std::vector<std::pair<int, int>> candidates;
+    sc = self->resolve(x_prev, r.x, r.v, h, scene.colliders, &candidates);
+    limit_after_self(x_prev, x_solved, r, h, sc, candidates);
     const double limit = std::max(2 * scene.solver.self_thickness, 0.01);
     if (sc.max_correction > limit && r.acceptable()) {
       r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
@@ -74,6 +79,55 @@ struct ClothSimulator::Impl {
       }
     }
     return sc;
+  }
+  // Strain limiting after the self-collision pass (docs/simulation.md, "Self-collision"). The
+  // system's limiter runs inside the step, before the pass, and the pass's push-outs in a tight
+  // fold or a crumpled pile (vertices two or three rows apart pressed within the thickness of each
+  // other) move a vertex 4–9 mm along its own edges: at 128×128 (12.5 mm edges) drape_self ended
+  // frames with edges 20–63 % off their rest length. So while the pass corrected a pair and left
+  // an edge beyond material.max_strain, up to `self_strain_rounds` rounds of the limiter run,
+  // the pass again between two of them (on the same candidate pairs, as further sweeps), each
+  // limiter call with the band 0.8 × max_strain (it stops with no edge more than a quarter of the
+  // band beyond it, so within max_strain) rather than the material's 0.8 %: only the edges the
+  // pass overstretched are brought back, not every push undone. The vertices the pass moved weigh
+  // as held contacts (1 / limiter_held_weight their mass): their neighbours follow them. The moves
+  // are position corrections, as the pass's own (no velocity: made velocity, the pull back towards
+  // the other layer carried vertices into it on the next step — 2.9 instead of 2.5 steps per frame,
+  // 14 steps rejected for a push over 1 cm); vertices moved into a collider are projected out.
+  void limit_after_self(const Points& x_prev, const Points& x_solved, detail::StepOutcome& r,
+                        double h, SelfCollisionStats& sc,
+                        std::vector<std::pair<int, int>>& candidates) const {
+    constexpr double kBandShare = 0.8;
+    const int rounds = scene.solver.self_strain_rounds;
+    if (rounds <= 0 || scene.material.strain_limit <= 0 || sc.corrections == 0) return;
+    const double band = kBandShare * scene.material.max_strain;
+    const Index n = r.x.cols();
+    std::vector<char> pushed(static_cast<std::size_t>(n), 0);
+    for (Index i = 0; i < n; ++i)
+      pushed[static_cast<std::size_t>(i)] = r.x.col(i) != x_solved.col(i) ? 1 : 0;
+    for (int round = 0; round < rounds; ++round) {
+      if (system.max_strain(r.x) <= scene.material.max_strain) break;
+      system.limit_strain(r.x, band, scene.solver.strain_limit_sweeps, &pushed);
+      for (Index i = 0; i < n; ++i)
+        for (const auto& c : scene.colliders) {
+          Vec3 nrm;
+          const double d = c.distance(r.x.col(i), &nrm);
+          if (d < 0) {
+            r.x.col(i) -= d * nrm;
+            const double vn = r.v.col(i).dot(nrm);
+            if (vn < 0) r.v.col(i) -= vn * nrm;
+          }
+        }
+      if (round + 1 == rounds) break;
+      const Points limited = r.x;
+      const SelfCollisionStats again =
+          self->resolve(x_prev, r.x, r.v, h, scene.colliders, &candidates);
+      sc.corrections += again.corrections;
+      sc.sweeps += again.sweeps;
+      if (again.corrections == 0) break;
+      for (Index i = 0; i < n; ++i)
+        if (r.x.col(i) != limited.col(i)) pushed[static_cast<std::size_t>(i)] = 1;
+    }
   }
   // Takes the state of a step.
   void take(detail::StepOutcome& r) {

@@ -16,6 +16,16 @@
 namespace clothmix::sim {
 namespace {
 
+// The two-triangle set-up of the single-pair tests: triangle 0 (vertices 0–2) is the obstacle in
+// y = 0 with normal +y, triangle 1 (vertices 3–5, at the given points) is not incident to it.
+struct TwoTriangles {
+  Triangles F = (Triangles(3, 2) << 0, 3, 1, 4, 2, 5).finished();
+  Points x0;
+  TwoTriangles(const Vec3& p3, const Vec3& p4, const Vec3& p5) : x0(3, 6) {
+    x0 << Vec3(-1, 0, 1), Vec3(1, 0, 1), Vec3(0, 0, -1), p3, p4, p5;
+  }
+};
+
 TEST(SelfCollision, PointTriangleDistanceInEveryRegion) {
   const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
   Vec3 w;
@@ -32,16 +42,10 @@ TEST(SelfCollision, PointTriangleDistanceInEveryRegion) {
 // Two triangles: a free vertex (its own triangle far away, so it is not incident) above a
 // triangle, ending the step below it.
 TEST(SelfCollision, VertexThatCrossedATriangleGoesBackToItsSide) {
-  Triangles F(3, 2);
-  F.col(0) << 0, 1, 2;  // the obstacle, in y = 0, normal +y
-  F.col(1) << 3, 4, 5;  // the vertex 3 with two far vertices
-  Points x0(3, 6);
-  x0.col(0) = Vec3(-1, 0, 1);
-  x0.col(1) = Vec3(1, 0, 1);
-  x0.col(2) = Vec3(0, 0, -1);
-  x0.col(3) = Vec3(0, 0.02, 0);
-  x0.col(4) = Vec3(5, 5, 5);
-  x0.col(5) = Vec3(6, 5, 5);
+  // The vertex 3 with two far vertices.
+  const TwoTriangles tt(Vec3(0, 0.02, 0), Vec3(5, 5, 5), Vec3(6, 5, 5));
+  const Triangles& F = tt.F;
+  const Points& x0 = tt.x0;
   Points x1 = x0, v1 = Points::Zero(3, 6);
   x1.col(3) = Vec3(0.01, -0.03, 0);  // moved 5 cm down and through
   v1.col(3) = Vec3(2.0, -1.2, 0);
@@ -110,16 +114,10 @@ double min_self_distance_over(const Scene& s, const SimResult& r, double radius)
 // crease does) and ends just under the face did not go through the cloth: it is kept at the
 // thickness on the side where it is now, not thrown back over the triangle.
 TEST(SelfCollision, VertexPassingThePlaneBesideTheFaceKeepsItsSide) {
-  Triangles F(3, 2);
-  F.col(0) << 0, 1, 2;  // the obstacle, in y = 0, normal +y
-  F.col(1) << 3, 4, 5;
-  Points x0(3, 6);
-  x0.col(0) = Vec3(-1, 0, 1);
-  x0.col(1) = Vec3(1, 0, 1);
-  x0.col(2) = Vec3(0, 0, -1);
-  x0.col(3) = Vec3(0, 0.02, 3);  // above the plane, beyond the edge z = 1
-  x0.col(4) = Vec3(5, 5, 5);
-  x0.col(5) = Vec3(6, 5, 5);
+  // Vertex 3 above the plane, beyond the edge z = 1.
+  const TwoTriangles tt(Vec3(0, 0.02, 3), Vec3(5, 5, 5), Vec3(6, 5, 5));
+  const Triangles& F = tt.F;
+  const Points& x0 = tt.x0;
   Points x1 = x0, v1 = Points::Zero(3, 6);
   x1.col(3) = Vec3(0, -0.002, 0.9);  // crossed y = 0 at z ≈ 1.09, now 2 mm under the face
   Eigen::VectorXd inv = Eigen::VectorXd::Ones(6);
@@ -163,6 +161,9 @@ Scene vertex_on_a_face(double max_strain) {
   // The pass's check alone: with the repulsion in the solve the vertex is lifted by the solve
   // (to 10 mm, its edges compressed as well) and the pass has nothing to correct.
   s.solver.self_repulsion = false;
+  // Nor the strain limiting after the pass (`self_strain_rounds`), which would bring the edges
+  // back within the bound (`StrainLimitingAfterThePassKeepsTheLiftAndTheBound`).
+  s.solver.self_strain_rounds = 0;
   s.material.max_strain = max_strain;
   return s;
 }
@@ -182,6 +183,63 @@ TEST(SelfCollision, StepIsRejectedWhenThePassLeavesAnEdgeOverTheStrainBound) {
   unchecked.solver.self_strain_check = false;
   ClothSimulator off(unchecked);
   EXPECT_TRUE(off.step_once(1e-3).acceptable);
+}
+
+// The same lift with the strain limiting after the pass (`solver.self_strain_rounds`, default 2)
+// and the check off (the default): the pass lifts the vertex 4 mm and compresses its 1 cm edges
+// by 40 %; the limiter after it (band 8 %, the lifted vertex weighted like a held contact) brings
+// the triangle back within the 10 % bound by lifting its other two vertices, and the pass run
+// again between the two limiter calls keeps the lifted vertex near the thickness. Measured:
+// 8.4 %, the vertex at 4.87 mm, the others at 14.1 and 11.7 mm (from 11); alone 40.1 %, 5.00 mm.
+TEST(SelfCollision, StrainLimitingAfterThePassKeepsTheLiftAndTheBound) {
+  Scene s = vertex_on_a_face(0.10);
+  s.solver.self_strain_check = false;
+  s.solver.self_strain_rounds = 2;
+  ClothSimulator sim(s);
+  const double thick = s.solver.self_thickness;
+  const auto r = sim.step_once(1e-3);
+  EXPECT_TRUE(r.acceptable) << r.problem;
+  EXPECT_LE(sim.current_stats().max_strain, 0.10);
+  EXPECT_GT(sim.positions()(1, 3), 0.8 * thick);  // still lifted off the face
+  EXPECT_LT(sim.positions()(1, 3), 2 * thick);
+  for (int i = 4; i < 6; ++i) EXPECT_GT(sim.positions()(1, i), 0.011);  // the others lifted too
+  EXPECT_EQ(sim.positions().leftCols(3), s.mesh.V.leftCols(3));         // the face is pinned
+  // Without it (the pass alone) the same step leaves the edges 40 % short.
+  s.solver.self_strain_rounds = 0;
+  ClothSimulator alone(s);
+  EXPECT_TRUE(alone.step_once(1e-3).acceptable);
+  EXPECT_GT(alone.current_stats().max_strain, 0.3);
+  EXPECT_NEAR(alone.positions()(1, 3), thick, 1e-4);
+}
+
+// Candidate pairs handed back by one resolve() and passed to the next give the same result as
+// finding them again.
+TEST(SelfCollision, ResolveReusesItsCandidatePairs) {
+  const TwoTriangles tt(Vec3(0, 0.02, 0), Vec3(0.02, 0.03, 0), Vec3(0, 0.03, 0.02));
+  const Triangles& F = tt.F;
+  const Points& x0 = tt.x0;
+  Points x1 = x0, v1 = Points::Zero(3, 6);
+  x1.col(3) = Vec3(0.001, -0.002, 0);
+  v1.col(3) = Vec3(0.1, -0.5, 0);
+  Eigen::VectorXd inv = Eigen::VectorXd::Ones(6);
+  inv.head(3).setZero();
+  const SelfCollider sc(F, inv, 0.005, 0.3, 4);
+  std::vector<std::pair<int, int>> cand;
+  Points xa = x1, va = v1;
+  const auto first = sc.resolve(x0, xa, va, 1.0 / 24, {}, &cand);
+  EXPECT_EQ(first.pairs, 1);
+  ASSERT_FALSE(cand.empty());
+  // The limiter moves the vertex back under the face: the second pass, on the same candidates,
+  // lifts it again exactly as a fresh one does.
+  xa(1, 3) = -0.001;
+  Points xb = xa, vb = va;
+  const auto reused = sc.resolve(x0, xa, va, 1.0 / 24, {}, &cand);
+  const auto fresh = sc.resolve(x0, xb, vb, 1.0 / 24);
+  EXPECT_EQ(reused.pairs, 1);
+  EXPECT_EQ(fresh.pairs, 1);
+  EXPECT_EQ(xa, xb);
+  EXPECT_EQ(va, vb);
+  EXPECT_NEAR(xa(1, 3), 0.005, 1e-12);
 }
 
 TEST(SelfCollision, FoldingSheetKeepsItsLayersApart) {

@@ -166,6 +166,12 @@ struct SolverSettings {
   /// pair closer than 2 · self_thickness (or approaching to within it in the step), before the
   /// pass (`repulsion` in self_collision.hpp; docs/simulation.md, "Self-collision").
   bool self_repulsion = true;
+  /// With self_collision: while the self-collision pass corrected a pair and left an edge beyond
+  /// material.max_strain, up to this many calls of the strain limiter (band 0.8 × max_strain, the
+  /// vertices the pass moved weighted like held contacts), the pass run again between two calls.
+  /// 0: none (the pass alone, as before: drape_self 128×128 max 43.7 %, 2 rounds 9.2 %).
+  /// docs/simulation.md, "Self-collision".
+  int self_strain_rounds = 2;
 };
 
 /// Everything a run needs. Built by load_scene() or by hand.

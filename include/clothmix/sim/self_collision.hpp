@@ -7,6 +7,7 @@
 // side, an inelastic impulse on the approaching relative normal velocity and Coulomb friction on
 // the relative tangential velocity. Deterministic: fixed pair order, Gauss–Seidel sweeps.
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "clothmix/core/types.hpp"
@@ -86,8 +87,13 @@ class SelfCollider {
   /// vertices by the barycentric weights), its approaching relative normal velocity is removed
   /// (inelastic) and its relative tangential velocity reduced by friction. Vertices pushed into a
   /// collider are projected back out of it.
+  ///
+  /// `candidates` (optional): when empty, filled with the (vertex, triangle) candidate pairs of
+  /// this call (boxes over x0 and x1); when not empty, used instead of finding them again, as
+  /// further sweeps of the same pass (strain limiting between passes, simulator.cpp).
   SelfCollisionStats resolve(const Points& x0, Points& x1, Points& v1, double h,
-                             const std::vector<Collider>& colliders = {}) const;
+                             const std::vector<Collider>& colliders = {},
+                             std::vector<std::pair<int, int>>* candidates = nullptr) const;
 
   double thickness() const { return thickness_; }
 
