@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
             "{:>9.2f}\n",
             name, r, scene.mesh.vertex_count(), ms, steps / nf, cg / nf, retries, 100 * st.p99,
             100 * st.max, mind, cpu_ms);
-      if (scene.solver.self_collision) {
+      if (scene.solver.self_collision && !csv) {  // CSV stays one row per run
         double msd = HUGE_VAL;
         for (std::size_t f = 1; f < result.frames.size(); ++f)
           msd = std::min(msd, result.frames[f].min_self_distance);

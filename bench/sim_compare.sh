@@ -11,6 +11,14 @@ frames=${2:-120}
 resolutions=${3:-"16 32 64"}
 scenes=${4:-"flag drop drape drape_self"}
 here=$(cd "$(dirname "$0")" && pwd)
+# Both on one CPU: with `-t 1` Blender's cloth still starts worker threads that spin while they
+# wait (unpinned, its CPU time was 1.6–1.9× its wall time at 64×64 and 128×128 on an idle machine,
+# its wall time the same as pinned), so its CPU time is a one-thread figure only when pinned.
+pin=""
+if command -v taskset >/dev/null 2>&1; then
+  cpu=$(taskset -cp $$ | sed 's/.*: *//; s/[-,].*//')
+  pin="taskset -c $cpu"
+fi
 bench="$build/bench/clothmix_sim_bench"
 echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), load average $(cut -d' ' -f1-3 /proc/loadavg)"
 fmt='%-10s %4s %11s %11s %7s %6s %7s %7s %7s %7s %7s %8s %8s %9s\n'
@@ -19,14 +27,15 @@ printf "$fmt" scene res clothmix_ms blender_ms ratio steps cg_its cm_p99% bl_p99
   cm_cpu bl_cpu cpu_ratio
 for s in $scenes; do
   for r in $resolutions; do
-    cm=$(OMP_NUM_THREADS=1 "$bench" --frames "$frames" --res "$r" --scenes "$s" --csv | tail -1)
+    cm=$(OMP_NUM_THREADS=1 $pin "$bench" --frames "$frames" --res "$r" --scenes "$s" --csv |
+      grep "^$s,$r," | tail -1)
     cm_ms=$(echo "$cm" | cut -d, -f4)
     cm_steps=$(echo "$cm" | cut -d, -f5)
     cm_cg=$(echo "$cm" | cut -d, -f6)
     cm_p99=$(echo "$cm" | cut -d, -f8)
     cm_max=$(echo "$cm" | cut -d, -f9)
     cm_cpu=$(echo "$cm" | cut -d, -f11)
-    bl=$(blender -b -t 1 --factory-startup --python "$here/sim_blender.py" -- "$s" "$r" "$frames" \
+    bl=$($pin blender -b -t 1 --factory-startup --python "$here/sim_blender.py" -- "$s" "$r" "$frames" \
            2>/dev/null | grep '^blender ' | tail -1)
     bl_ms=$(echo "$bl" | cut -d' ' -f5)
     bl_p99=$(echo "$bl" | cut -d' ' -f6)
