@@ -119,6 +119,22 @@ double Collider::distance(const Vec3& p, Vec3* normal) const {
   return 0;
 }
 
+double push_out_of_colliders(const std::vector<Collider>& colliders, Points& x, Points& v,
+                             Index i) {
+  double deepest = 0;
+  for (const auto& c : colliders) {
+    Vec3 nrm;
+    const double d = c.distance(x.col(i), &nrm);
+    if (d < 0) {
+      deepest = std::min(deepest, d);
+      x.col(i) -= d * nrm;
+      const double vn = v.col(i).dot(nrm);
+      if (vn < 0) v.col(i) -= vn * nrm;
+    }
+  }
+  return deepest;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Validation.
 

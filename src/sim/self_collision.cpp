@@ -360,17 +360,7 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
   const std::vector<std::pair<int, int>>& pairs = candidates ? *candidates : own;
   std::vector<char> hit(pairs.size(), 0);
 
-  const auto push_out_of_colliders = [&](Index i) {
-    for (const auto& c : colliders) {
-      Vec3 nrm;
-      const double d = c.distance(x1.col(i), &nrm);
-      if (d < 0) {
-        x1.col(i) -= d * nrm;
-        const double vn = v1.col(i).dot(nrm);
-        if (vn < 0) v1.col(i) -= vn * nrm;
-      }
-    }
-  };
+  const auto push_out = [&](Index i) { push_out_of_colliders(colliders, x1, v1, i); };
 
   double max_move = 0;
   // One pair: returns whether it was corrected.
@@ -465,8 +455,8 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
     v1.col(i) += wi * j;
     for (int a = 0; a < 3; ++a) v1.col(k[a]) -= bary(a) * w(k[a]) * j;
     if (!colliders.empty()) {
-      push_out_of_colliders(i);
-      for (int a = 0; a < 3; ++a) push_out_of_colliders(k[a]);
+      push_out(i);
+      for (int a = 0; a < 3; ++a) push_out(k[a]);
     }
     return true;
   };

@@ -108,16 +108,7 @@ struct ClothSimulator::Impl {
     for (int round = 0; round < rounds; ++round) {
       if (system.max_strain(r.x) <= scene.material.max_strain) break;
       system.limit_strain(r.x, band, scene.solver.strain_limit_sweeps, &pushed);
-      for (Index i = 0; i < n; ++i)
-        for (const auto& c : scene.colliders) {
-          Vec3 nrm;
-          const double d = c.distance(r.x.col(i), &nrm);
-          if (d < 0) {
-            r.x.col(i) -= d * nrm;
-            const double vn = r.v.col(i).dot(nrm);
-            if (vn < 0) r.v.col(i) -= vn * nrm;
-          }
-        }
+      for (Index i = 0; i < n; ++i) push_out_of_colliders(scene.colliders, r.x, r.v, i);
       if (round + 1 == rounds) break;
       const Points limited = r.x;
       const SelfCollisionStats again =

@@ -636,16 +636,7 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   double deepest = 0;
   for (Index i = 0; i < n_; ++i) {
     if (pinned_[static_cast<std::size_t>(i)] >= 0) continue;
-    for (const auto& col : scene_.colliders) {
-      Vec3 nrm;
-      const double d = col.distance(out.x.col(i), &nrm);
-      if (d < 0) {
-        deepest = std::min(deepest, d);
-        out.x.col(i) += (-d) * nrm;
-        const double vn = out.v.col(i).dot(nrm);
-        if (vn < 0) out.v.col(i) -= vn * nrm;
-      }
-    }
+    deepest = std::min(deepest, push_out_of_colliders(scene_.colliders, out.x, out.v, i));
   }
   out.finite = out.x.allFinite() && out.v.allFinite();
   double vmax = 0;

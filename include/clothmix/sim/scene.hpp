@@ -67,6 +67,11 @@ struct Collider {
   double distance(const Vec3& p, Vec3* normal) const;
 };
 
+/// Moves vertex i of x out of every collider it is inside (onto the surface, along the normal)
+/// and removes the normal velocity in v that carried it in. Returns the deepest signed distance
+/// it was found at (≤ 0; 0 when it was inside none).
+double push_out_of_colliders(const std::vector<Collider>& colliders, Points& x, Points& v, Index i);
+
 /// Wind (an aerodynamic force on each triangle from the relative air velocity, with normal
 /// pressure and tangential drag) and seeded gusts. Still air (velocity 0) still gives air drag.
 struct Wind {
