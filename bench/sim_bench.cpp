@@ -169,20 +169,16 @@ int main(int argc, char** argv) {
             100 * st.max, mind, cpu_ms);
       if (scene.solver.self_collision && !csv) {  // CSV stays one row per run
         double msd = HUGE_VAL;
-        for (std::size_t f = 1; f < result.frames.size(); ++f)
-          msd = std::min(msd, result.frames[f].min_self_distance);
-        int rs = 0, rc = 0, rt = 0, rg = 0, ru = 0;
+        sim::RetryCauses causes;
         for (std::size_t f = 1; f < result.frames.size(); ++f) {
-          rs += result.frames[f].retry_causes.self_collision;
-          rc += result.frames[f].retry_causes.collider;
-          rt += result.frames[f].retry_causes.strain;
-          rg += result.frames[f].retry_causes.cg;
-          ru += result.frames[f].retry_causes.unstable;
+          msd = std::min(msd, result.frames[f].min_self_distance);
+          causes += result.frames[f].retry_causes;
         }
         fmt::print(
             "self {} {} min_self_distance_mm {:.3f} retries self {} collider {} strain {} cg {} "
             "unstable {}\n",
-            name, r, 1000 * msd, rs, rc, rt, rg, ru);
+            name, r, 1000 * msd, causes.self_collision, causes.collider, causes.strain, causes.cg,
+            causes.unstable);
       }
       if (hash) {
         std::uint64_t hv = 14695981039346656037ull;
