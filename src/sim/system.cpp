@@ -890,59 +890,84 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps,
       std::min(scene_.solver.strain_limit_levels, static_cast<int>(chain_levels_.size()));
   bool normals = false;
   int last_large = 0;
-  for (int s = 0; s < sweeps; ++s) {
-    int count = 0;
-    int large = 0;
-    if (top > 0 && s >= kCoarseAfter && (s - kCoarseAfter) % kCoarseEvery == 0 &&
-        kCoarseShare * static_cast<Index>(last_large) > ne) {
-      if (!normals) {
-        normals = true;
-        // Vertices at a collider do not move into it with a coarse correction (interpolated
-        // between a segment's ends, it can point anywhere; letting it in rejected steps for
-        // vertices more than 1 cm inside a collider).
-        limiter_normal_.assign(static_cast<std::size_t>(n_), Vec3::Zero());
-        const double near = std::max(2 * scene_.solver.thickness, 0.01);
-        for (Index i = 0; i < n_; ++i)
-          for (const auto& col : scene_.colliders) {
-            Vec3 nrm;
-            if (col.distance(x.col(i), &nrm) < near)
-              limiter_normal_[static_cast<std::size_t>(i)] = nrm;
-          }
+  // The state before the first coarse pass, kept to fall back on (below).
+  int snap_sweep = -1;
+  double snap_strain = 0;
+  const auto run = [&](int s0, int levels) {
+    for (int s = s0; s < sweeps; ++s) {
+      int count = 0;
+      int large = 0;
+      if (levels > 0 && s >= kCoarseAfter && (s - kCoarseAfter) % kCoarseEvery == 0 &&
+          kCoarseShare * static_cast<Index>(last_large) > ne) {
+        if (!normals) {
+          normals = true;
+          // Vertices at a collider do not move into it with a coarse correction (interpolated
+          // between a segment's ends, it can point anywhere; letting it in rejected steps for
+          // vertices more than 1 cm inside a collider).
+          limiter_normal_.assign(static_cast<std::size_t>(n_), Vec3::Zero());
+          const double near = std::max(2 * scene_.solver.thickness, 0.01);
+          for (Index i = 0; i < n_; ++i)
+            for (const auto& col : scene_.colliders) {
+              Vec3 nrm;
+              if (col.distance(x.col(i), &nrm) < near)
+                limiter_normal_[static_cast<std::size_t>(i)] = nrm;
+            }
+        }
+        if (snap_sweep < 0) {
+          snap_sweep = s;
+          snap_strain = max_strain(x);
+          limiter_snapshot_ = x;
+          limiter_snapshot_queue_ = cur;
+        }
+        for (int k = levels - 1; k >= 0; --k)
+          for (int r = 0; r < kCoarseSweeps; ++r)
+            if (limit_chains(x, limit, static_cast<std::size_t>(k), cur) == 0) break;
       }
-      for (int k = top - 1; k >= 0; --k)
-        for (int r = 0; r < kCoarseSweeps; ++r)
-          if (limit_chains(x, limit, static_cast<std::size_t>(k), cur) == 0) break;
-    }
-    for (std::size_t w = 0; w < words; ++w) {
-      while (cur[w] != 0) {
-        const int bit = std::countr_zero(cur[w]);
-        cur[w] &= cur[w] - 1;
-        const int e = static_cast<int>(64 * w) + bit;
-        const int a = ex[2 * e], b = ex[2 * e + 1];
-        const Vec3 d = x.col(b) - x.col(a);
-        const double l = d.norm();
-        const double l0 = rest_lengths_(e);
-        const double lmax = (1 + limit) * l0;
-        const double lmin = (1 - limit) * l0;
-        if (l <= lmax && l >= lmin) continue;
-        const double target = l > lmax ? lmax : lmin;
-        const double wa = inv[static_cast<std::size_t>(a)];
-        const double wb = inv[static_cast<std::size_t>(b)];
-        if (wa + wb == 0) continue;
-        const Vec3 corr = ((l - target) / (std::max(l, 1e-300) * (wa + wb))) * d;
-        x.col(a) += wa * corr;
-        x.col(b) -= wb * corr;
-        if (wa != 0) queue_around(a, e);
-        if (wb != 0) queue_around(b, e);
-        ++count;
-        if (std::abs(l - target) > kSlack * limit * l0) ++large;
+      for (std::size_t w = 0; w < words; ++w) {
+        while (cur[w] != 0) {
+          const int bit = std::countr_zero(cur[w]);
+          cur[w] &= cur[w] - 1;
+          const int e = static_cast<int>(64 * w) + bit;
+          const int a = ex[2 * e], b = ex[2 * e + 1];
+          const Vec3 d = x.col(b) - x.col(a);
+          const double l = d.norm();
+          const double l0 = rest_lengths_(e);
+          const double lmax = (1 + limit) * l0;
+          const double lmin = (1 - limit) * l0;
+          if (l <= lmax && l >= lmin) continue;
+          const double target = l > lmax ? lmax : lmin;
+          const double wa = inv[static_cast<std::size_t>(a)];
+          const double wb = inv[static_cast<std::size_t>(b)];
+          if (wa + wb == 0) continue;
+          const Vec3 corr = ((l - target) / (std::max(l, 1e-300) * (wa + wb))) * d;
+          x.col(a) += wa * corr;
+          x.col(b) -= wb * corr;
+          if (wa != 0) queue_around(a, e);
+          if (wb != 0) queue_around(b, e);
+          ++count;
+          if (std::abs(l - target) > kSlack * limit * l0) ++large;
+        }
       }
+      if (s == 0) first = count;
+      last_large = large;
+      if (large == 0) break;
+      std::swap(cur, next);
+      std::fill(next.begin(), next.end(), 0);
     }
-    if (s == 0) first = count;
-    last_large = large;
-    if (large == 0) break;
-    std::swap(cur, next);
+  };
+  run(0, top);
+  // The coarse passes move whole segments along their line and leave their neighbours across it to
+  // the fine sweeps. Where the fine sweeps cannot meet the band (a band tighter than the cloth's
+  // stretch under load: cotton at 0.4 % on the pinned flag), each pass stretched those cross edges
+  // further (the flag's free edge: 4 → 10 % in one level-4 pass), the moves added up to 18 cm in
+  // one call, and the velocity they gave diverged the run (h/64, 277 m/s). A call that ends
+  // unconverged with a larger maximum strain than it had before its first coarse pass is redone
+  // from there with fine sweeps only.
+  if (snap_sweep >= 0 && last_large > 0 && max_strain(x) > snap_strain) {
+    x = limiter_snapshot_;
+    cur = limiter_snapshot_queue_;
     std::fill(next.begin(), next.end(), 0);
+    run(snap_sweep, 0);
   }
   return first;
 }

@@ -66,6 +66,31 @@ TEST(Scenes, FlagKeepsFlutteringAtOneStepPerFrame) {
   }
 }
 
+TEST(Scenes, FlagWithATightStrainLimitStaysStable) {
+  // Cotton limited to 0.3 % instead of its 0.8 %: the fine sweeps cannot meet that band on the
+  // flag in the wind, and the limiter's coarse passes used to stretch the edges across the lines
+  // they moved a little further every pass (its free edge 4 → 10 % in one pass) until the moves
+  // diverged the run at frame 39. The limiter now falls back to fine sweeps when its coarse passes
+  // left it worse than before them.
+  SceneOverrides o;
+  o.frames = 60;
+  o.resolution = 32;
+  o.steps_per_frame = 1;
+  Scene s = load_scene(kScenes + "flag.toml", o);
+  s.material.strain_limit = 0.003;
+  SimResult r;
+  ASSERT_NO_THROW(r = simulate(s));
+  ASSERT_EQ(r.motion.X.cols(), 60);
+  int retries = 0;
+  for (const auto& f : r.frames) retries += f.retries;
+  EXPECT_EQ(retries, 0);
+  const auto st = strain_of(s, r);
+  EXPECT_LT(st.max, 0.10);
+  EXPECT_LT(st.p99, 0.006);
+  const auto [lo, hi] = mesh::bounding_box(r.motion.X);
+  EXPECT_LT((hi - lo).maxCoeff(), 4.0);
+}
+
 TEST(Scenes, DrapeStrainStaysWithinBlendersRange) {
   // The cotton drape's p99 edge strain over its first two seconds (the impact on the sphere and
   // the folding skirt) at most 1 %, the largest below 10 % (measured 0.87 % / 9.1 %; the largest

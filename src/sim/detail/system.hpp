@@ -75,8 +75,9 @@ class ClothSystem {
   /// than a quarter of the limit outside the band. Vertices with `held[i]` (optional, N; contacts
   /// in static friction) move with `solver.limiter_held_weight` of their inverse mass. With
   /// `solver.strain_limit_levels` > 0, sweeps that converge slowly are interleaved with coarse
-  /// passes over segments of the mesh's straight lines (`limit_chains`). Returns the number of
-  /// edges corrected in the first sweep.
+  /// passes over segments of the mesh's straight lines (`limit_chains`); a call those passes leave
+  /// unconverged and with a larger maximum strain than before the first of them is redone from
+  /// there with fine sweeps only. Returns the number of edges corrected in the first sweep.
   int limit_strain(Points& x, double limit, int sweeps,
                    const std::vector<char>* held = nullptr) const;
 
@@ -162,6 +163,9 @@ class ClothSystem {
   std::vector<int> vertex_edges_;       // edges around each vertex, ascending
   mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
   mutable std::vector<double> limiter_inv_mass_;                   // the limiter's weights
+  // The limiter's positions and worklist before its first coarse pass (see `limit_strain`).
+  mutable Points limiter_snapshot_;
+  mutable std::vector<std::uint64_t> limiter_snapshot_queue_;
   // The strain limiter's coarse levels: the mesh's straight lines of edges (at rest), each cut
   // into segments of 2^k edges for k = 1, 2, ...; see `limit_chains`.
   struct ChainSegment {
