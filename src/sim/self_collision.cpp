@@ -342,11 +342,6 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
                   "sizes");
   if (F_.cols() == 0 || sweeps_ == 0 || !(h > 0)) return st;
   const double thick = thickness_;
-
-  // A vertex pushed into a collider is projected back out of it right away, so a layer resting
-  // on the ground ends up lifted over the sweeps rather than the layer below it pushed down.
-  const Eigen::VectorXd& w = inv_mass_;
-
   std::vector<std::pair<int, int>> own;
   if (!candidates || candidates->empty()) {
     // Cells about one edge long, or larger when most vertices move further than that in the
@@ -358,6 +353,32 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
     if (candidates) *candidates = std::move(own);
   }
   const std::vector<std::pair<int, int>>& pairs = candidates ? *candidates : own;
+  return sweep(x0, x1, &v1, h, colliders, pairs, sweeps_, nullptr);
+}
+
+SelfCollisionStats SelfCollider::project(const Points& x0, Points& x1, Points& v1,
+                                         const std::vector<Collider>& colliders,
+                                         const std::vector<std::pair<int, int>>& pairs, int sweeps,
+                                         std::vector<int>* moved) const {
+  CLOTHMIX_ASSERT(x0.cols() == x1.cols() && v1.cols() == x1.cols() && inv_mass_.size() == x1.cols(),
+                  "sizes");
+  if (F_.cols() == 0) return {};
+  return sweep(x0, x1, &v1, 0.0, colliders, pairs, sweeps, moved);
+}
+
+SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points* v1p, double h,
+                                       const std::vector<Collider>& colliders,
+                                       const std::vector<std::pair<int, int>>& pairs, int sweeps,
+                                       std::vector<int>* moved) const {
+  SelfCollisionStats st;
+  const double thick = thickness_;
+  // h > 0: the pass (positions and velocities); h = 0: positions only (`project`).
+  const bool velocity = h > 0;
+  Points& v1 = *v1p;
+
+  // A vertex pushed into a collider is projected back out of it right away, so a layer resting
+  // on the ground ends up lifted over the sweeps rather than the layer below it pushed down.
+  const Eigen::VectorXd& w = inv_mass_;
   std::vector<char> hit(pairs.size(), 0);
 
   const auto push_out = [&](Index i) { push_out_of_colliders(colliders, x1, v1, i); };
@@ -440,6 +461,18 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
     max_move = std::max(max_move, thick - gap);
     x1.col(i) += wi * lam * nn;
     for (int a = 0; a < 3; ++a) x1.col(k[a]) -= bary(a) * w(k[a]) * lam * nn;
+    if (moved) {
+      if (wi != 0) moved->push_back(i);
+      for (int a = 0; a < 3; ++a)
+        if (bary(a) * w(k[a]) != 0) moved->push_back(k[a]);
+    }
+    if (!velocity) {
+      if (!colliders.empty()) {
+        push_out(i);
+        for (int a = 0; a < 3; ++a) push_out(k[a]);
+      }
+      return true;
+    }
     // Velocity: inelastic normal impulse, then Coulomb friction on the relative tangential part.
     const Vec3 vrel =
         v1.col(i) - (bary(0) * v1.col(k[0]) + bary(1) * v1.col(k[1]) + bary(2) * v1.col(k[2]));
@@ -470,7 +503,7 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
   std::vector<std::int64_t> moved_at(static_cast<std::size_t>(x1.cols()), 0);
   std::vector<std::int64_t> looked_at(pairs.size(), 0);
   std::int64_t stamp = 0;
-  for (int s = 0; s < sweeps_; ++s) {
+  for (int s = 0; s < sweeps; ++s) {
     int count = 0;
     for (std::size_t p = 0; p < pairs.size(); ++p) {
       const int i = pairs[p].first, t = pairs[p].second;

@@ -94,6 +94,8 @@ struct ClothSimulator::Impl {
   // are position corrections, as the pass's own (no velocity: made velocity, the pull back towards
   // the other layer carried vertices into it on the next step — 2.9 instead of 2.5 steps per frame,
   // 14 steps rejected for a push over 1 cm); vertices moved into a collider are projected out.
+  // Inside each limiter call the pass's close pairs are constraints as well, projected between its
+  // sweeps (below), so that the call ends with both the band and the separation met.
   void limit_after_self(const Points& x_prev, const Points& x_solved, detail::StepOutcome& r,
                         double h, SelfCollisionStats& sc,
                         std::vector<std::pair<int, int>>& candidates) const {
@@ -105,9 +107,35 @@ struct ClothSimulator::Impl {
     std::vector<char> pushed(static_cast<std::size_t>(n), 0);
     for (Index i = 0; i < n; ++i)
       pushed[static_cast<std::size_t>(i)] = r.x.col(i) != x_solved.col(i) ? 1 : 0;
+    // The pass's pairs as constraints of the limiter: after each of its Gauss–Seidel sweeps, one
+    // position-only sweep of the pass (`SelfCollider::project`: same side, same mass weighting, no
+    // impulse) over the candidate pairs within kReach · thickness at the start of the call, and
+    // the limiter goes on while that sweep moved a pair by more than kPairSlack · thickness. An
+    // edge-only limiter pulled pushed vertices back towards the other layer (denim 48×48: 1.7 mm
+    // closest approach, paper 0.009 mm), a pass after it gave the strain back.
+    constexpr double kReach = 2.0;
+    constexpr double kPairSlack = 0.1;
+    const double thick = self->thickness();
+    std::vector<std::pair<int, int>> close;
+    const detail::ClothSystem::CoupledProjection couple = [&](Points& xs, std::vector<int>& moved) {
+      const SelfCollisionStats st =
+          self->project(x_prev, xs, r.v, scene.colliders, close, 1, &moved);
+      return st.max_correction > kPairSlack * thick;
+    };
+    const Triangles& F = scene.mesh.F;
     for (int round = 0; round < rounds; ++round) {
       if (system.max_strain(r.x) <= scene.material.max_strain) break;
-      system.limit_strain(r.x, band, scene.solver.strain_limit_sweeps, &pushed);
+      close.clear();
+      for (const auto& [vi, tri] : candidates)
+        if (point_triangle_distance(r.x.col(vi), r.x.col(F(0, tri)), r.x.col(F(1, tri)),
+                                    r.x.col(F(2, tri))) < kReach * thick)
+          close.emplace_back(vi, tri);
+      system.limit_strain(r.x, band, scene.solver.strain_limit_sweeps, &pushed,
+                          close.empty() ? nullptr : &couple);
+      // Should the two not meet within the sweeps (the last move the pairs' projection, an edge
+      // left beyond the bound), the bound comes first: an edge-only call, as without the pairs.
+      if (!close.empty() && system.max_strain(r.x) > scene.material.max_strain)
+        system.limit_strain(r.x, band, scene.solver.strain_limit_sweeps, &pushed);
       for (Index i = 0; i < n; ++i) push_out_of_colliders(scene.colliders, r.x, r.v, i);
       if (round + 1 == rounds) break;
       const Points limited = r.x;

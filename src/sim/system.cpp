@@ -544,9 +544,15 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   // Constraint impulses A Δv − b (N·s) on the constrained components: contact force and friction.
   // Only the contacts' rows are read below, so only those are formed (`contact_impulse`): a full
   // product read the whole matrix on every step, also on the steps without any contact. With
-  // repulsion blocks outside the mesh's pattern (`augmented`) the rows come from the full product.
+  // repulsion blocks outside the mesh's pattern (`augmented`), or when most vertices are contacts
+  // (a sheet lying on the ground), the rows come from the full product: it streams the
+  // column-major matrix, where a row gathers three scattered column pieces per block (the 128×128
+  // drop at rest spent 5–6.5 % of its time in `contact_impulse`). Same bits either way (the row is
+  // summed as the product sums it).
+  std::size_t contacts = 0;
+  for (const int c : contact_of) contacts += c >= 0 ? 1 : 0;
   Eigen::VectorXd impulse;
-  if (&As != &pattern_) impulse = As * sol.x - b;
+  if (&As != &pattern_ || 2 * contacts > static_cast<std::size_t>(n_)) impulse = As * sol.x - b;
   const auto impulse_of = [&](Index i) -> Vec3 {
     return impulse.size() > 0 ? Vec3(impulse.segment<3>(3 * i))
                               : contact_impulse(static_cast<int>(i), sol.x, b);
@@ -771,12 +777,19 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
   // cost the 128×128 flag 100–170 CG iterations instead of 15–21 with a fresh one (a rebuild is
   // about ten fresh iterations' worth), and h differs from the last step's in its last bits on
   // most steps anyway (t_target − t), which forced a rebuild on some steps and not on others.
-  // Except while the last solve with it took at most kMultigridReuseIterations iterations, under
-  // the same filters and about the same h: a falling sheet's warm-started CG converges in 1–5,
-  // and a rebuild there would cost ten times the solve.
+  // It is kept, under the same filters and about the same h, (a) while the last solve with it
+  // took at most kMultigridReuseIterations iterations: a falling sheet's warm-started CG
+  // converges in 1–5, and a rebuild there would cost ten times the solve; or (b) while the
+  // filtered matrix is still close to the one it was built from — no diagonal block moved by more
+  // than kMultigridReuseDrift of its norm (`multigrid_drift`) — and the last solve took at most
+  // kMultigridReuseMargin iterations more than the first one after the build: a sheet lying on
+  // the ground drifts by 2e-4 and solves in 4–8 iterations with a hierarchy 50 steps old, where
+  // the flag's matrix moves by 13–44 % a step (docs/simulation.md).
   if (kind == PreconditionerType::Multigrid) {
-    const bool reuse = chol_valid_ && last_iterations_ <= kMultigridReuseIterations &&
-                       std::abs(h - chol_h_) <= 1e-9 * h && flt.s == chol_filter_;
+    const bool same = chol_valid_ && std::abs(h - chol_h_) <= 1e-9 * h && flt.s == chol_filter_;
+    const bool reuse = same && (last_iterations_ <= kMultigridReuseIterations ||
+                                (last_iterations_ <= fresh_iterations_ + kMultigridReuseMargin &&
+                                 multigrid_drift(A, flt) <= kMultigridReuseDrift));
     if (reuse) return false;
     chol_filter_ = flt.s;
   } else if (chol_valid_ && h == chol_h_ && chol_age_ <= scene_.solver.refactor_interval &&
@@ -798,6 +811,10 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
     if (!free_i || !free_j) {
       blk = (si * blk * sj).eval();
       if (bp.i == bp.j) blk += Mat3::Identity() - si;
+    }
+    if (bp.i == bp.j && kind == PreconditionerType::Multigrid) {
+      chol_diag_.resize(static_cast<std::size_t>(n_));
+      chol_diag_[static_cast<std::size_t>(bp.i)] = blk;
     }
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r) tv[outer[3 * bp.j + c] + bp.p + r] = blk(r, c);
@@ -823,8 +840,25 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
   return true;
 }
 
-int ClothSystem::limit_strain(Points& x, double limit, int sweeps,
-                              const std::vector<char>* held) const {
+double ClothSystem::multigrid_drift(const Eigen::SparseMatrix<double>& A, const Filter& flt) const {
+  const double* av = A.valuePtr();
+  double worst = 0;
+  for (Index i = 0; i < n_; ++i) {
+    const auto& br = diag_blocks_[static_cast<std::size_t>(i)];
+    Mat3 blk;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) blk(r, c) = av[br.o[static_cast<std::size_t>(c)] + r];
+    const Mat3& si = flt.s[static_cast<std::size_t>(i)];
+    if (si != Mat3::Identity()) blk = (si * blk * si).eval() + (Mat3::Identity() - si);
+    const Mat3& old = chol_diag_[static_cast<std::size_t>(i)];
+    const double d2 = (blk - old).squaredNorm(), o2 = old.squaredNorm();
+    if (d2 > worst * worst * o2) worst = std::sqrt(d2 / o2);
+  }
+  return worst;
+}
+
+int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::vector<char>* held,
+                              const CoupledProjection* couple) const {
   // Sweeps stop once no edge was more than this fraction of the limit outside the band
   // [1 − s, 1 + s] l0 (every edge outside it is still corrected): the last sweeps of a converging
   // limiter make corrections of a few 1e-5 in strain and cost as much as the first, while an
@@ -950,7 +984,15 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps,
       }
       if (s == 0) first = count;
       last_large = large;
-      if (large == 0) break;
+      bool coupled_large = false;
+      if (couple) {
+        // The coupled constraints after the sweep; the edges at the vertices they moved are
+        // looked at again in the next one.
+        limiter_moved_.clear();
+        coupled_large = (*couple)(x, limiter_moved_);
+        for (int vtx : limiter_moved_) queue_around(vtx, static_cast<int>(ne));
+      }
+      if (large == 0 && !coupled_large) break;
       std::swap(cur, next);
       std::fill(next.begin(), next.end(), 0);
     }

@@ -189,8 +189,9 @@ TEST(SelfCollision, StepIsRejectedWhenThePassLeavesAnEdgeOverTheStrainBound) {
 // and the check off (the default): the pass lifts the vertex 4 mm and compresses its 1 cm edges
 // by 40 %; the limiter after it (band 8 %, the lifted vertex weighted like a held contact) brings
 // the triangle back within the 10 % bound by lifting its other two vertices, and the pass run
-// again between the two limiter calls keeps the lifted vertex near the thickness. Measured:
-// 8.4 %, the vertex at 4.87 mm, the others at 14.1 and 11.7 mm (from 11); alone 40.1 %, 5.00 mm.
+// again between the two limiter calls keeps the lifted vertex near the thickness. Measured (with
+// the pair projected between the limiter's sweeps): 8.26 %, the vertex at 5.00 mm, the others at
+// 14.2 and 11.8 mm (from 11); edge-only limiter calls: 8.4 %, 4.87 mm; alone 40.1 %, 5.00 mm.
 TEST(SelfCollision, StrainLimitingAfterThePassKeepsTheLiftAndTheBound) {
   Scene s = vertex_on_a_face(0.10);
   s.solver.self_strain_check = false;
@@ -210,6 +211,39 @@ TEST(SelfCollision, StrainLimitingAfterThePassKeepsTheLiftAndTheBound) {
   EXPECT_TRUE(alone.step_once(1e-3).acceptable);
   EXPECT_GT(alone.current_stats().max_strain, 0.3);
   EXPECT_NEAR(alone.positions()(1, 3), thick, 1e-4);
+}
+
+// Limiter and pass at odds: the lifted vertex's two neighbours are pinned 10 mm above it (and 3 mm
+// aside), so every edge correction moves the vertex itself, mostly down. The pass lifts it 4 mm
+// (its edges 35 % short); an edge-only limiter lengthens them by moving it back down along them,
+// the pass between two limiter calls lifts it again, and the last limiter call leaves it near
+// half the thickness. With the pair projected between the limiter's sweeps (`limit_after_self`)
+// the two constraints meet: the vertex slides aside, ends at the thickness with its edges within
+// the bound. Measured: the vertex at 5.00 mm, 8.50 % strain; with edge-only limiter calls (the
+// limiter before this coupling) 3.16 mm, 8.0 %.
+Scene pinned_neighbours_above() {
+  Scene s = over_a_pinned_face("fight", Vec3(0, 0.001, 0), Vec3(0.003, 0.011, -0.001),
+                               Vec3(0.003, 0.011, 0.001));
+  s.pins.front().vertices = {0, 1, 2, 4, 5};
+  s.frames = 2;
+  s.solver.self_repulsion = false;  // the pass alone lifts the vertex (as `vertex_on_a_face`)
+  s.solver.self_strain_check = false;
+  s.material.max_strain = 0.10;
+  return s;
+}
+
+TEST(SelfCollision, LimiterAfterThePassKeepsTheSeparationAndTheBoundTogether) {
+  const Scene s = pinned_neighbours_above();
+  const double thick = s.solver.self_thickness;
+  ClothSimulator sim(s);
+  const auto r = sim.step_once(1e-3);
+  EXPECT_TRUE(r.acceptable) << r.problem;
+  const double lift = sim.positions()(1, 3);
+  const double strain = sim.current_stats().max_strain;
+  EXPECT_LE(strain, s.material.max_strain);
+  EXPECT_GE(lift, 0.95 * thick);
+  EXPECT_GE(sim.current_stats().min_self_distance, 0.95 * thick);
+  EXPECT_EQ(sim.positions().leftCols(3), s.mesh.V.leftCols(3));
 }
 
 // Candidate pairs handed back by one resolve() and passed to the next give the same result as

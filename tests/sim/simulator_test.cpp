@@ -247,9 +247,10 @@ TEST(ClothSimulator, MultigridIsRebuiltOnEveryStep) {
   EXPECT_GT(its, 0);
 }
 
-// The exception: while a solve with the hierarchy takes at most two CG iterations under the
-// same filters (a sheet falling freely, its warm-started CG converging in 1–5), it is kept; a
-// sheet blown by gusts and pinned needs more and gets a new one on every step.
+// The exceptions: while a solve with the hierarchy takes at most two CG iterations under the
+// same filters (a sheet falling freely, its warm-started CG converging in 1–5), it is kept (and
+// while its matrix stays put, next test); a sheet blown by gusts and pinned needs more and gets a
+// new one on every step.
 TEST(ClothSystem, MultigridIsKeptWhileItsSolvesTakeOneOrTwoIterations) {
   Scene s = small_sheet(24, 2.0);  // falling freely in still air
   s.solver.preconditioner = PreconditionerType::Multigrid;
@@ -286,6 +287,39 @@ TEST(ClothSystem, MultigridIsKeptWhileItsSolvesTakeOneOrTwoIterations) {
     v = r.v;
   }
   EXPECT_EQ(sys.preconditioner_builds(), 6);
+}
+
+// A sheet lying on the ground: its filtered matrix hardly changes from step to step, so the
+// multigrid is kept although its solves take more than 2 iterations (the rule before rebuilt it
+// after every such solve: one build per step here); the pinned sheet in gusts above, whose matrix
+// moves by far more than 1 % a step, still gets one build per step.
+TEST(ClothSystem, MultigridIsKeptWhileTheSheetRestsOnTheGround) {
+  Scene s = small_sheet(24, 0.0);  // 576 vertices: a two-level multigrid
+  s.colliders.push_back(Collider{});
+  s.solver.preconditioner = PreconditionerType::Multigrid;
+  for (Index i = 0; i < s.mesh.vertex_count(); ++i) s.mesh.V(1, i) = s.solver.thickness;
+  detail::ClothSystem sys(s);
+  Points x = sys.pinned_start_positions(), v = Points::Zero(3, x.cols());
+  Eigen::VectorXd accel, normal_force;
+  const double h = 1.0 / 24;
+  int kept_after_slow = 0, last = 0, builds = 0;
+  for (int k = 0; k < 16; ++k) {
+    const Eigen::VectorXd guess = accel.size() ? Eigen::VectorXd(accel * h) : Eigen::VectorXd();
+    auto r = sys.step(x, v, h * k, h, normal_force.size() ? &normal_force : nullptr,
+                      accel.size() ? &guess : nullptr);
+    ASSERT_TRUE(r.acceptable()) << r.problem;
+    EXPECT_LE(r.cg_iterations, 10) << "step " << k;  // the kept hierarchy still preconditions
+    if (k > 0 && last > 2 && sys.preconditioner_builds() == builds) ++kept_after_slow;
+    builds = sys.preconditioner_builds();
+    last = r.cg_iterations;
+    accel = r.dv / h;
+    normal_force = r.normal_force;
+    x = r.x;
+    v = r.v;
+  }
+  EXPECT_GE(kept_after_slow, 8);  // kept after solves of 3+ iterations
+  EXPECT_LE(builds, 4);
+  EXPECT_LT(sys.kinetic_energy(v), 1e-6);  // and the sheet did rest
 }
 
 TEST(ClothSimulator, DivergenceReportsTheFrameAndCanKeepPartialFrames) {

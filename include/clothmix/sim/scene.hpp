@@ -173,7 +173,8 @@ struct SolverSettings {
   bool self_repulsion = true;
   /// With self_collision: while the self-collision pass corrected a pair and left an edge beyond
   /// material.max_strain, up to this many calls of the strain limiter (band 0.8 × max_strain, the
-  /// vertices the pass moved weighted like held contacts), the pass run again between two calls.
+  /// vertices the pass moved weighted like held contacts, the pass's close pairs projected between
+  /// its sweeps), the pass run again between two calls.
   /// 0: none (the pass alone, as before: drape_self 128×128 max 43.7 %, 2 rounds 9.2 %).
   /// docs/simulation.md, "Self-collision".
   int self_strain_rounds = 2;

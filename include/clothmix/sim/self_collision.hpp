@@ -95,9 +95,27 @@ class SelfCollider {
                              const std::vector<Collider>& colliders = {},
                              std::vector<std::pair<int, int>>* candidates = nullptr) const;
 
+  /// Position-only sweeps of the pass over the given (vertex, triangle) pairs: each pair closer
+  /// than `thickness` on its side (taken from x0, as in `resolve`) is moved back to `thickness`
+  /// with the pass's mass weighting, no impulse and no friction; vertices pushed into a collider
+  /// are projected out (their inward normal velocity in v1 removed). At most `sweeps` Gauss–Seidel
+  /// sweeps. `moved` (optional): the vertices moved are appended (may repeat). The strain
+  /// limiter after the pass interleaves this with its edge sweeps (simulator.cpp,
+  /// `limit_after_self`). `max_correction` is the largest single correction.
+  SelfCollisionStats project(const Points& x0, Points& x1, Points& v1,
+                             const std::vector<Collider>& colliders,
+                             const std::vector<std::pair<int, int>>& pairs, int sweeps,
+                             std::vector<int>* moved = nullptr) const;
+
   double thickness() const { return thickness_; }
 
  private:
+  // Sweeps of the pass over `pairs`; with h > 0 positions and velocities (`resolve`), with h = 0
+  // positions only (`project`).
+  SelfCollisionStats sweep(const Points& x0, Points& x1, Points* v1, double h,
+                           const std::vector<Collider>& colliders,
+                           const std::vector<std::pair<int, int>>& pairs, int sweeps,
+                           std::vector<int>* moved) const;
   Triangles F_;
   Eigen::VectorXd inv_mass_;
   double thickness_;

@@ -8,6 +8,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -78,8 +79,15 @@ class ClothSystem {
   /// passes over segments of the mesh's straight lines (`limit_chains`); a call those passes leave
   /// unconverged and with a larger maximum strain than before the first of them is redone from
   /// there with fine sweeps only. Returns the number of edges corrected in the first sweep.
-  int limit_strain(Points& x, double limit, int sweeps,
-                   const std::vector<char>* held = nullptr) const;
+  ///
+  /// `couple` (optional): further constraints projected after every fine sweep (the
+  /// self-collision pairs, `ClothSimulator`'s limiter after the pass): called with x, it appends
+  /// to its second argument the vertices it moved (their edges are looked at again in the next
+  /// sweep) and returns whether it made a correction beyond its own slack; the sweeps then go on
+  /// even when no edge was out by more than the slack.
+  using CoupledProjection = std::function<bool(Points&, std::vector<int>&)>;
+  int limit_strain(Points& x, double limit, int sweeps, const std::vector<char>* held = nullptr,
+                   const CoupledProjection* couple = nullptr) const;
 
   /// How many times the (multigrid or Cholesky) preconditioner has been built (for tests).
   int preconditioner_builds() const { return preconditioner_builds_; }
@@ -130,7 +138,8 @@ class ClothSystem {
 
   // (Incomplete or complete) sparse-Cholesky preconditioner of the filtered matrix
   // S A S + (I − S), refreshed every `refactor_interval` steps, when h changes, or when the CG
-  // slows down (the multigrid one on every step, unless its last solve took ≤ 2 iterations). With
+  // slows down (the multigrid one on every step, unless its last solve took ≤ 2 iterations or its
+  // matrix has hardly changed since it was built, `kMultigridReuseDrift`). With
   // the complete factor of the current step's matrix the filtered PCG converges in one iteration; a
   // factor a few steps old still needs only a handful.
   struct BlockPos {
@@ -155,14 +164,24 @@ class ClothSystem {
   mutable int chol_age_ = 0;
   mutable int last_iterations_ = 0;
   mutable std::vector<Mat3> chol_filter_;  // the filters the multigrid was last built with
+  mutable std::vector<Mat3> chol_diag_;    // the filtered diagonal blocks it was built from
+  /// How far the filtered matrix's diagonal blocks are from those the multigrid was built from:
+  /// max over vertices of ‖ΔÃ_ii‖_F / ‖Ã_ii‖_F (Ã = S A S + I − S, under the same filters).
+  double multigrid_drift(const Eigen::SparseMatrix<double>& A, const Filter& flt) const;
   mutable int preconditioner_builds_ = 0;
-  /// The multigrid is kept for the next step while a solve with it takes at most this many
-  /// CG iterations (and the filters and h are unchanged); else rebuilt on every step.
+  /// The multigrid is kept for the next step (under unchanged filters and h) while a solve with
+  /// it takes at most kMultigridReuseIterations CG iterations, or while no filtered diagonal
+  /// block is more than kMultigridReuseDrift (relative, Frobenius) from the one it was built from
+  /// and its last solve took at most kMultigridReuseMargin iterations more than the first one
+  /// after the build; else it is rebuilt on every step.
   static constexpr int kMultigridReuseIterations = 2;
+  static constexpr double kMultigridReuseDrift = 1e-2;
+  static constexpr int kMultigridReuseMargin = 2;
   std::vector<int> vertex_edge_start_;  // N + 1 offsets into vertex_edges_
   std::vector<int> vertex_edges_;       // edges around each vertex, ascending
   mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
-  mutable std::vector<double> limiter_inv_mass_;                   // the limiter's weights
+  mutable std::vector<int> limiter_moved_;  // vertices the coupled projection moved in a sweep
+  mutable std::vector<double> limiter_inv_mass_;  // the limiter's weights
   // The limiter's positions and worklist before its first coarse pass (see `limit_strain`).
   mutable Points limiter_snapshot_;
   mutable std::vector<std::uint64_t> limiter_snapshot_queue_;
