@@ -353,7 +353,7 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
     if (candidates) *candidates = std::move(own);
   }
   const std::vector<std::pair<int, int>>& pairs = candidates ? *candidates : own;
-  return sweep(x0, x1, &v1, h, colliders, pairs, sweeps_, nullptr);
+  return sweep(x0, x1, v1, h, colliders, pairs, sweeps_, nullptr);
 }
 
 SelfCollisionStats SelfCollider::project(const Points& x0, Points& x1, Points& v1,
@@ -363,10 +363,10 @@ SelfCollisionStats SelfCollider::project(const Points& x0, Points& x1, Points& v
   CLOTHMIX_ASSERT(x0.cols() == x1.cols() && v1.cols() == x1.cols() && inv_mass_.size() == x1.cols(),
                   "sizes");
   if (F_.cols() == 0) return {};
-  return sweep(x0, x1, &v1, 0.0, colliders, pairs, sweeps, moved);
+  return sweep(x0, x1, v1, 0.0, colliders, pairs, sweeps, moved);
 }
 
-SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points* v1p, double h,
+SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1, double h,
                                        const std::vector<Collider>& colliders,
                                        const std::vector<std::pair<int, int>>& pairs, int sweeps,
                                        std::vector<int>* moved) const {
@@ -374,7 +374,6 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points* v1p
   const double thick = thickness_;
   // h > 0: the pass (positions and velocities); h = 0: positions only (`project`).
   const bool velocity = h > 0;
-  Points& v1 = *v1p;
 
   // A vertex pushed into a collider is projected back out of it right away, so a layer resting
   // on the ground ends up lifted over the sweeps rather than the layer below it pushed down.
@@ -466,27 +465,22 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points* v1p
       for (int a = 0; a < 3; ++a)
         if (bary(a) * w(k[a]) != 0) moved->push_back(k[a]);
     }
-    if (!velocity) {
-      if (!colliders.empty()) {
-        push_out(i);
-        for (int a = 0; a < 3; ++a) push_out(k[a]);
-      }
-      return true;
+    if (velocity) {
+      // Inelastic normal impulse, then Coulomb friction on the relative tangential part.
+      const Vec3 vrel =
+          v1.col(i) - (bary(0) * v1.col(k[0]) + bary(1) * v1.col(k[1]) + bary(2) * v1.col(k[2]));
+      const double vn = vrel.dot(nn);
+      // The normal velocity change that stops the approach plus the one implied by the correction.
+      const double dvn = std::max(-vn, 0.0) + (thick - gap) / h;
+      Vec3 dv = Vec3::Zero();
+      if (vn < 0) dv -= vn * nn;
+      const Vec3 vt = vrel - vn * nn;
+      const double lt = vt.norm();
+      if (lt > 0) dv -= std::min(1.0, friction_ * dvn / lt) * vt;
+      const Vec3 j = dv / denom;
+      v1.col(i) += wi * j;
+      for (int a = 0; a < 3; ++a) v1.col(k[a]) -= bary(a) * w(k[a]) * j;
     }
-    // Velocity: inelastic normal impulse, then Coulomb friction on the relative tangential part.
-    const Vec3 vrel =
-        v1.col(i) - (bary(0) * v1.col(k[0]) + bary(1) * v1.col(k[1]) + bary(2) * v1.col(k[2]));
-    const double vn = vrel.dot(nn);
-    // The normal velocity change that stops the approach plus the one implied by the correction.
-    const double dvn = std::max(-vn, 0.0) + (thick - gap) / h;
-    Vec3 dv = Vec3::Zero();
-    if (vn < 0) dv -= vn * nn;
-    const Vec3 vt = vrel - vn * nn;
-    const double lt = vt.norm();
-    if (lt > 0) dv -= std::min(1.0, friction_ * dvn / lt) * vt;
-    const Vec3 j = dv / denom;
-    v1.col(i) += wi * j;
-    for (int a = 0; a < 3; ++a) v1.col(k[a]) -= bary(a) * w(k[a]) * j;
     if (!colliders.empty()) {
       push_out(i);
       for (int a = 0; a < 3; ++a) push_out(k[a]);

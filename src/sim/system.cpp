@@ -19,6 +19,14 @@ namespace clothmix::sim::detail {
 
 namespace {
 
+// A block of the filtered matrix S A S + (I − S): S_i B S_j, plus I − S_i on the diagonal.
+Mat3 filtered_block(const Mat3& blk, const Mat3& si, const Mat3& sj, bool diagonal) {
+  if (si == Mat3::Identity() && sj == Mat3::Identity()) return blk;
+  Mat3 out = (si * blk * sj).eval();
+  if (diagonal) out += Mat3::Identity() - si;
+  return out;
+}
+
 Eigen::Vector2d rest_uv(const mesh::TriMesh& m, int i) { return m.uv.col(i); }
 
 // Rest (u,v) of a triangle from its 3D rest positions, in the triangle's own plane.
@@ -805,17 +813,8 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
     Mat3 blk;
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r) blk(r, c) = av[outer[3 * bp.j + c] + bp.p + r];
-    const Mat3& si = flt.s[static_cast<std::size_t>(bp.i)];
-    const Mat3& sj = flt.s[static_cast<std::size_t>(bp.j)];
-    const bool free_i = si == Mat3::Identity(), free_j = sj == Mat3::Identity();
-    if (!free_i || !free_j) {
-      blk = (si * blk * sj).eval();
-      if (bp.i == bp.j) blk += Mat3::Identity() - si;
-    }
-    if (bp.i == bp.j && kind == PreconditionerType::Multigrid) {
-      chol_diag_.resize(static_cast<std::size_t>(n_));
-      chol_diag_[static_cast<std::size_t>(bp.i)] = blk;
-    }
+    blk = filtered_block(blk, flt.s[static_cast<std::size_t>(bp.i)],
+                         flt.s[static_cast<std::size_t>(bp.j)], bp.i == bp.j);
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r) tv[outer[3 * bp.j + c] + bp.p + r] = blk(r, c);
   }
@@ -841,16 +840,20 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
 }
 
 double ClothSystem::multigrid_drift(const Eigen::SparseMatrix<double>& A, const Filter& flt) const {
+  // tilde_ still holds the filtered matrix the multigrid was built from (same pattern as A).
   const double* av = A.valuePtr();
+  const double* tv = tilde_.valuePtr();
   double worst = 0;
   for (Index i = 0; i < n_; ++i) {
     const auto& br = diag_blocks_[static_cast<std::size_t>(i)];
-    Mat3 blk;
+    Mat3 blk, old;
     for (int c = 0; c < 3; ++c)
-      for (int r = 0; r < 3; ++r) blk(r, c) = av[br.o[static_cast<std::size_t>(c)] + r];
+      for (int r = 0; r < 3; ++r) {
+        blk(r, c) = av[br.o[static_cast<std::size_t>(c)] + r];
+        old(r, c) = tv[br.o[static_cast<std::size_t>(c)] + r];
+      }
     const Mat3& si = flt.s[static_cast<std::size_t>(i)];
-    if (si != Mat3::Identity()) blk = (si * blk * si).eval() + (Mat3::Identity() - si);
-    const Mat3& old = chol_diag_[static_cast<std::size_t>(i)];
+    blk = filtered_block(blk, si, si, true);
     const double d2 = (blk - old).squaredNorm(), o2 = old.squaredNorm();
     if (d2 > worst * worst * o2) worst = std::sqrt(d2 / o2);
   }
@@ -926,7 +929,6 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
   int last_large = 0;
   // The state before the first coarse pass, kept to fall back on (below).
   int snap_sweep = -1;
-  double snap_strain = 0;
   const auto run = [&](int s0, int levels) {
     for (int s = s0; s < sweeps; ++s) {
       int count = 0;
@@ -949,7 +951,6 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
         }
         if (snap_sweep < 0) {
           snap_sweep = s;
-          snap_strain = max_strain(x);
           limiter_snapshot_ = x;
           limiter_snapshot_queue_ = cur;
         }
@@ -1005,7 +1006,7 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
   // one call, and the velocity they gave diverged the run (h/64, 277 m/s). A call that ends
   // unconverged with a larger maximum strain than it had before its first coarse pass is redone
   // from there with fine sweeps only.
-  if (snap_sweep >= 0 && last_large > 0 && max_strain(x) > snap_strain) {
+  if (snap_sweep >= 0 && last_large > 0 && max_strain(x) > max_strain(limiter_snapshot_)) {
     x = limiter_snapshot_;
     cur = limiter_snapshot_queue_;
     std::fill(next.begin(), next.end(), 0);

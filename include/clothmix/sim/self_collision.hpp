@@ -112,7 +112,7 @@ class SelfCollider {
  private:
   // Sweeps of the pass over `pairs`; with h > 0 positions and velocities (`resolve`), with h = 0
   // positions only (`project`).
-  SelfCollisionStats sweep(const Points& x0, Points& x1, Points* v1, double h,
+  SelfCollisionStats sweep(const Points& x0, Points& x1, Points& v1, double h,
                            const std::vector<Collider>& colliders,
                            const std::vector<std::pair<int, int>>& pairs, int sweeps,
                            std::vector<int>* moved) const;

@@ -164,7 +164,6 @@ class ClothSystem {
   mutable int chol_age_ = 0;
   mutable int last_iterations_ = 0;
   mutable std::vector<Mat3> chol_filter_;  // the filters the multigrid was last built with
-  mutable std::vector<Mat3> chol_diag_;    // the filtered diagonal blocks it was built from
   /// How far the filtered matrix's diagonal blocks are from those the multigrid was built from:
   /// max over vertices of ‖ΔÃ_ii‖_F / ‖Ã_ii‖_F (Ã = S A S + I − S, under the same filters).
   double multigrid_drift(const Eigen::SparseMatrix<double>& A, const Filter& flt) const;
