@@ -19,6 +19,8 @@ namespace clothmix::sim::detail {
 
 namespace {
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
 // A block of the filtered matrix S A S + (I − S): S_i B S_j, plus I − S_i on the diagonal.
 Mat3 filtered_block(const Mat3& blk, const Mat3& si, const Mat3& sj, bool diagonal) {
   if (si == Mat3::Identity() && sj == Mat3::Identity()) return blk;
@@ -407,6 +409,8 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
   const double thick = scene_.solver.thickness;
   const bool carried = normal_force && normal_force->size() == n_;
   const auto pulled = [&](Index i) { return carried && (*normal_force)(i) < 0; };
+  // −∞: let go for a pull at an earlier step and free since (`StepOutcome::normal_force`).
+  const auto released = [&](Index i) { return carried && (*normal_force)(i) == -kInf; };
   for (Index i = 0; i < n_; ++i) {
     const int p = pinned_[static_cast<std::size_t>(i)];
     if (p >= 0) {
@@ -425,10 +429,15 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
       const double vn = v.col(i).dot(nrm);
       // Contact when the vertex is inside the thickness (with a 1 % band, so that a vertex a
       // contact step left exactly at the thickness stays in contact instead of falling free for
-      // a step and being pushed back: rest jitter) or would cross it during the step.
-      const bool near = d < 1.01 * thick || d + h * vn < thick;
+      // a step and being pushed back: rest jitter) or would cross it during the step. Not the
+      // band for a vertex let go for a pull and free since (`released`): it caught one that had
+      // lifted by a few micrometres (a compressed sheet on the sphere), its target pulled it back
+      // down to the thickness, it pulled, was let go, lifted, ... — in and out of contact on
+      // every other step (the 128×128 drape at rest: 111–144 vertices a step; docs/simulation.md,
+      // "Contact chatter").
+      const bool near = d < (released(i) ? 1.0 : 1.01) * thick || d + h * vn < thick;
       if (!near) continue;
-      if (pulled(i) && d >= 0) continue;
+      if (pulled(i) && !released(i) && d >= 0) continue;
       if (d < best_d) {
         best_d = d;
         best = static_cast<int>(c);
@@ -620,6 +629,8 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
       vi -= vn * nrm;
     } else {
       out.x.col(i) = x.col(i) + h * vi;
+      // A vertex let go for a pull stays marked until it is a contact again (`constraints`).
+      if (carried && (*normal_force)(i) < 0) out.normal_force(i) = -kInf;
     }
     out.v.col(i) = vi;
   }

@@ -397,5 +397,55 @@ TEST(Sidecar, RecordsParametersAndPerFrameStatistics) {
     EXPECT_NE(js.find(key), std::string::npos) << key;
 }
 
+// A sheet resting on a sphere keeps its contacts from step to step once it has settled. A contact
+// the solve found pulling is let go; caught again the next step by the 1 % band above the
+// thickness after lifting by a few micrometres (a compressed sheet on a curved collider), its
+// target — the thickness — pulled it back down, it pulled and was let go again: in and out of
+// contact on every other step (the 128×128 drape at rest: 111–144 vertices a step). This 32×32
+// sheet changed 103 contacts over the 24 steps checked (up to 6 a step) before, 8 now.
+TEST(ClothSystem, SheetRestingOnASphereKeepsItsContacts) {
+  Scene s;
+  mesh::GridOptions g;
+  g.nx = g.ny = 32;
+  g.width = g.height = 1.2;
+  g.origin = Vec3(-0.6, 1.01, -0.6);
+  s.mesh = mesh::make_grid(g);
+  Collider sphere;
+  sphere.type = ColliderType::Sphere;
+  sphere.center = Vec3(0, 0.5, 0);
+  sphere.radius = 0.5;
+  sphere.friction = 0.4;
+  s.colliders.push_back(sphere);
+  detail::ClothSystem sys(s);
+  Points x = sys.pinned_start_positions(), v = Points::Zero(3, x.cols());
+  Eigen::VectorXd accel, normal_force;
+  const double h = 1.0 / 24;
+  constexpr int kSettle = 72, kSteps = 96;  // 3 s to settle, then 1 s checked
+  std::vector<int> before, now;
+  int changes = 0, contacts = 0;
+  for (int k = 0; k < kSteps; ++k) {
+    sys.constraints(x, v, h * k, h, normal_force.size() ? &normal_force : nullptr, &now);
+    if (k >= kSettle) {
+      for (std::size_t i = 0; i < now.size(); ++i) {
+        changes += (now[i] >= 0) != (before[i] >= 0) ? 1 : 0;
+        contacts += now[i] >= 0 ? 1 : 0;
+      }
+    }
+    before = now;
+    const Eigen::VectorXd guess = accel.size() ? Eigen::VectorXd(accel * h) : Eigen::VectorXd();
+    auto r = sys.step(x, v, h * k, h, normal_force.size() ? &normal_force : nullptr,
+                      accel.size() ? &guess : nullptr);
+    ASSERT_TRUE(r.acceptable()) << "step " << k << ": " << r.problem;
+    accel = r.dv / h;
+    normal_force = r.normal_force;
+    x = r.x;
+    v = r.v;
+  }
+  EXPECT_GT(contacts, 24 * 40);  // it does rest on the sphere
+  EXPECT_LE(changes, 24) << "contacts entered or left over " << kSteps - kSettle << " steps";
+  EXPECT_GE(sys.min_collider_distance(x), 0.95 * s.solver.thickness);
+  EXPECT_LE(sys.max_strain(x), s.material.max_strain);
+}
+
 }  // namespace
 }  // namespace clothmix::sim

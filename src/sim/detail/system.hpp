@@ -27,7 +27,9 @@ struct StepOutcome {
   Eigen::VectorXd dv;            // the solved velocity change (3N), for warm starts
   Eigen::VectorXd normal_force;  // N: contact force (N) along the normal at the end of the step,
                                  // 0 off contact: the next step's friction budget; negative for a
-                                 // contact that pulled, which the next step lets go
+                                 // contact that pulled, which the next step lets go; −∞ for a
+                                 // vertex let go so and free since (not caught again by the band
+                                 // above the thickness, `constraints`)
   int cg_iterations = 0;
   bool cg_converged = false;
   bool finite = true;
@@ -56,7 +58,9 @@ class ClothSystem {
                 Eigen::VectorXd* f = nullptr) const;
   /// Filter constraints (pins, contacts) for a step from (x, v) at time t with step h.
   /// `normal_force` (N, optional): the previous step's StepOutcome::normal_force; a vertex whose
-  /// contact pulled (negative) is not a contact unless it penetrates. Any other contact gets the
+  /// contact pulled (negative) is not a contact unless it penetrates, and one let go so and free
+  /// since (−∞) is one only below the thickness (or crossing it), not within the 1 % band above
+  /// it that keeps a resting contact in contact. Any other contact gets the
   /// 1D normal filter S = I − nnᵀ with z landing it at the thickness (friction is a force in the
   /// solve, `step`).
   Filter constraints(const Points& x, const Points& v, double t, double h,
