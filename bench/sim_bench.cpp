@@ -4,12 +4,14 @@
 //                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
 //                      [--refactor-its N] [--tol X]
 //                      [--sweeps N] [--levels N] [--held-weight W] [--strain-limit S]
-//                      [--self-strain-check 0|1] [--self-strain-rounds N] [--hash]
+//                      [--self-strain-check 0|1] [--self-strain-rounds N]
+//                      [--self-edge-edge 0|1] [--hash]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
 // retries, p99 and max edge strain over the run, min collider distance. A scene with
 // self-collision adds a line with the smallest frame-end self distance (mm) and the retries by
-// cause. `--hash` adds a line per run with an FNV-1a hash of every frame's positions (bit-for-bit
-// A/B of two builds).
+// cause, and a line with the smallest frame-end distance between two edges without a common vertex
+// whose closest points are inside both (mm; computed after the timing). `--hash` adds a line per
+// run with an FNV-1a hash of every frame's positions (bit-for-bit A/B of two builds).
 #include <fmt/format.h>
 
 #include <chrono>
@@ -23,6 +25,7 @@
 #include "clothmix/mesh/measures.hpp"
 #include "clothmix/mesh/topology.hpp"
 #include "clothmix/sim/scene.hpp"
+#include "clothmix/sim/self_collision.hpp"
 #include "clothmix/sim/simulator.hpp"
 
 namespace {
@@ -55,6 +58,7 @@ int main(int argc, char** argv) {
   double limit = -1;      // material.strain_limit override (a fraction: 0.008 = 0.8 %)
   int self_rounds = -1;   // solver.self_strain_rounds override
   int self_check = -1;    // solver.self_strain_check override (0 / 1)
+  int self_ee = -1;       // solver.self_edge_edge override (0 / 1)
   bool hash = false;      // also print a hash of the positions of every frame
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -90,6 +94,8 @@ int main(int argc, char** argv) {
       self_rounds = std::atoi(argv[++i]);
     else if (a == "--self-strain-check" && i + 1 < argc)
       self_check = std::atoi(argv[++i]);
+    else if (a == "--self-edge-edge" && i + 1 < argc)
+      self_ee = std::atoi(argv[++i]);
     else if (a == "--hash")
       hash = true;
     else {
@@ -98,7 +104,7 @@ int main(int argc, char** argv) {
                  "[--material M] [--seed K] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] "
                  "[--refactor N] [--refactor-its N] [--tol X] [--sweeps N] [--levels N] "
                  "[--held-weight W] [--strain-limit S] [--self-strain-check 0|1] "
-                 "[--self-strain-rounds N] [--hash]\n");
+                 "[--self-strain-rounds N] [--self-edge-edge 0|1] [--hash]\n");
       return 2;
     }
   }
@@ -133,6 +139,7 @@ int main(int argc, char** argv) {
       if (limit >= 0) scene.material.strain_limit = limit;
       if (self_check >= 0) scene.solver.self_strain_check = self_check != 0;
       if (self_rounds >= 0) scene.solver.self_strain_rounds = self_rounds;
+      if (self_ee >= 0) scene.solver.self_edge_edge = self_ee != 0;
       sim::SimResult result;
       const std::clock_t cpu0 = std::clock();
       try {
@@ -179,6 +186,12 @@ int main(int argc, char** argv) {
             "unstable {}\n",
             name, r, 1000 * msd, causes.self_collision, causes.collider, causes.strain, causes.cg,
             causes.unstable);
+        double mee = HUGE_VAL;
+        for (Index f = 1; f < result.motion.X.cols(); ++f)
+          mee = std::min(
+              mee, sim::min_edge_edge_distance(Points(frame_points(result.motion.X, f)),
+                                               scene.mesh.F, 4 * scene.solver.self_thickness));
+        fmt::print("edge_edge {} {} min_edge_edge_distance_mm {:.3f}\n", name, r, 1000 * mee);
       }
       if (hash) {
         std::uint64_t hv = 14695981039346656037ull;

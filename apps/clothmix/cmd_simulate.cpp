@@ -90,7 +90,8 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
         min_self = std::min(min_self, f.min_self_distance);
       }
       std::cerr << fmt::format(
-          "simulate: self-collision corrected {} vertex-triangle pairs; closest approach {}\n",
+          "simulate: self-collision corrected {} pairs (vertex-triangle and edge-edge); closest "
+          "vertex-triangle approach {}\n",
           pairs,
           std::isfinite(min_self) ? fmt::format("{:.1f} mm", 1000 * min_self)
                                   : std::string("beyond 4 x self_thickness"));

@@ -523,12 +523,13 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     so.self_repulsion = sr.boolean_or("self_repulsion", so.self_repulsion);
     so.self_strain_rounds =
         static_cast<int>(sr.integer_or("self_strain_rounds", so.self_strain_rounds, 0, 100));
+    so.self_edge_edge = sr.boolean_or("self_edge_edge", so.self_edge_edge);
     sr.finish(
         "cg_tolerance, cg_max_iterations, max_halvings, thickness, max_speed, "
         "preconditioner, refactor_interval, refactor_iterations, strain_limit_sweeps, "
         "strain_limit_levels, limiter_held_weight, static_friction_speed, self_collision, "
         "self_thickness, self_friction, self_sweeps, self_strain_check, self_repulsion, "
-        "self_strain_rounds");
+        "self_strain_rounds, self_edge_edge");
   }
 
   top.finish(

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "clothmix/core/assert.hpp"
+#include "clothmix/mesh/topology.hpp"
 
 namespace clothmix::sim {
 
@@ -90,9 +91,32 @@ class CellHash {
     start_.push_back(static_cast<int>(n));
   }
 
+  /// Calls f(id) for every id above `above` stored in a cell that b overlaps (ids may repeat):
+  /// the ids of a cell ascend when they were added in ascending order, so each cell is read from
+  /// its end down to the first id not above `above`.
+  template <class F>
+  void visit_above(const Box& b, int above, F&& f) const {
+    visit_cells(b, [&](std::size_t c) {
+      for (int e = start_[c + 1] - 1; e >= start_[c]; --e) {
+        const int id = sorted_[static_cast<std::size_t>(e)];
+        if (id <= above) break;
+        f(id);
+      }
+    });
+  }
+
   /// Calls f(id) for every id stored in a cell that b overlaps (ids may repeat).
   template <class F>
   void visit(const Box& b, F&& f) const {
+    visit_cells(b, [&](std::size_t c) {
+      for (int e = start_[c]; e < start_[c + 1]; ++e) f(sorted_[static_cast<std::size_t>(e)]);
+    });
+  }
+
+ private:
+  // Calls g(c) for every stored cell c that b overlaps.
+  template <class G>
+  void visit_cells(const Box& b, G&& g) const {
     if (ids_.empty()) return;
     auto [lo, hi] = range(b);
     if (dense_) {
@@ -113,11 +137,10 @@ class CellHash {
             if (it == keys_.end() || *it != kk) continue;
             c = static_cast<std::size_t>(it - keys_.begin());
           }
-          for (int e = start_[c]; e < start_[c + 1]; ++e) f(sorted_[static_cast<std::size_t>(e)]);
+          g(c);
         }
   }
 
- private:
   using Cell = std::array<std::int64_t, 3>;
   std::pair<Cell, Cell> range(const Box& b) const {
     Cell lo, hi;
@@ -159,25 +182,34 @@ double mean_edge_length(const Points& x, const Triangles& F) {
   return F.cols() > 0 ? sum / (3.0 * static_cast<double>(F.cols())) : 0.0;
 }
 
+// The box of each column of S (a triangle or an edge: its vertices' indices) over its vertices at
+// x0 and x1, inflated by `margin`; the finite ones are added to `hash` (then finished).
+template <typename Simplices>
+std::vector<Box> swept_boxes(const Points& x0, const Points& x1, const Simplices& S, double margin,
+                             CellHash& hash) {
+  std::vector<Box> boxes(static_cast<std::size_t>(S.cols()));
+  for (Index k = 0; k < S.cols(); ++k) {
+    Box b;
+    for (Index a = 0; a < S.rows(); ++a) {
+      b.add(x0.col(S(a, k)));
+      b.add(x1.col(S(a, k)));
+    }
+    b.inflate(margin);
+    boxes[static_cast<std::size_t>(k)] = b;
+    if (b.finite()) hash.add(b, static_cast<int>(k));
+  }
+  hash.finish();
+  return boxes;
+}
+
 // Vertex–triangle pairs (vertex ascending, then triangle ascending) whose boxes overlap: the
 // vertex's box over x0 and x1 and the triangle's over its vertices at x0 and x1, both inflated by
 // `margin`. Incident triangles are left out.
 std::vector<std::pair<int, int>> candidate_pairs(const Points& x0, const Points& x1,
                                                  const Triangles& F, double margin, double cell) {
   const Index n = x1.cols(), nt = F.cols();
-  std::vector<Box> tri_box(static_cast<std::size_t>(nt));
   CellHash hash(cell);
-  for (Index t = 0; t < nt; ++t) {
-    Box b;
-    for (int a = 0; a < 3; ++a) {
-      b.add(x0.col(F(a, t)));
-      b.add(x1.col(F(a, t)));
-    }
-    b.inflate(margin);
-    tri_box[static_cast<std::size_t>(t)] = b;
-    if (b.finite()) hash.add(b, static_cast<int>(t));
-  }
-  hash.finish();
+  const std::vector<Box> tri_box = swept_boxes(x0, x1, F, margin, hash);
   std::vector<std::pair<int, int>> pairs;
   std::vector<int> cand;
   std::vector<int> seen(static_cast<std::size_t>(nt), -1);  // last vertex that looked at t
@@ -197,6 +229,39 @@ std::vector<std::pair<int, int>> candidate_pairs(const Points& x0, const Points&
     });
     std::sort(cand.begin(), cand.end());
     for (int t : cand) pairs.emplace_back(static_cast<int>(i), t);
+  }
+  return pairs;
+}
+
+bool share_vertex(const Eigen::Matrix2Xi& E, Index e, Index f) {
+  return E(0, e) == E(0, f) || E(0, e) == E(1, f) || E(1, e) == E(0, f) || E(1, e) == E(1, f);
+}
+
+// Edge–edge pairs (first edge ascending, then the second, first < second) whose boxes over their
+// vertices at x0 and x1, inflated by `margin`, overlap. Pairs with a common vertex are left out.
+std::vector<std::pair<int, int>> edge_candidate_pairs(const Points& x0, const Points& x1,
+                                                      const Eigen::Matrix2Xi& E, double margin,
+                                                      double cell) {
+  const Index ne = E.cols();
+  CellHash hash(cell);
+  const std::vector<Box> box = swept_boxes(x0, x1, E, margin, hash);
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> cand;
+  std::vector<int> seen(static_cast<std::size_t>(ne), -1);  // last edge that looked at f
+  for (Index e = 0; e < ne; ++e) {
+    const Box& b = box[static_cast<std::size_t>(e)];
+    if (!b.finite()) continue;
+    cand.clear();
+    const int ei = static_cast<int>(e);
+    // Edges were added in ascending order: only those above e are read.
+    hash.visit_above(b, ei, [&](int f) {
+      int& last = seen[static_cast<std::size_t>(f)];
+      if (last == ei) return;
+      last = ei;
+      if (!share_vertex(E, e, f) && b.overlaps(box[static_cast<std::size_t>(f)])) cand.push_back(f);
+    });
+    std::sort(cand.begin(), cand.end());
+    for (int f : cand) pairs.emplace_back(ei, f);
   }
   return pairs;
 }
@@ -257,6 +322,54 @@ double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, cons
   return (p - (w(0) * a + w(1) * b + w(2) * c)).norm();
 }
 
+double segment_segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1,
+                                double* s_out, double* t_out) {
+  const Vec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0, t = 0;
+  if (!(a > 0) && !(e > 0)) {
+    // Both degenerate: s = t = 0.
+  } else if (!(a > 0)) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (!(e > 0)) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2);
+      const double denom = a * e - b * b;  // ≥ 0, |d1 × d2|²
+      // Parallel (to rounding): any s gives a closest pair once t and s are clamped in turn.
+      if (denom > 1e-12 * a * e) s = std::clamp((b * f - c * e) / denom, 0.0, 1.0);
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  if (s_out) *s_out = s;
+  if (t_out) *t_out = t;
+  return ((p0 + s * d1) - (q0 + t * d2)).norm();
+}
+
+double min_edge_edge_distance(const Points& x, const Triangles& F, double radius) {
+  double best = std::numeric_limits<double>::infinity();
+  if (F.cols() == 0 || !(radius > 0)) return best;
+  const double cell = std::max(mean_edge_length(x, F), radius);
+  if (!(cell > 0) || !std::isfinite(cell)) return best;
+  const Eigen::Matrix2Xi E = mesh::build_topology(F, x.cols()).edges;
+  for (const auto& [e, f] : edge_candidate_pairs(x, x, E, 0.5 * radius, cell)) {
+    double s, t;
+    const double d = segment_segment_distance(x.col(E(0, e)), x.col(E(1, e)), x.col(E(0, f)),
+                                              x.col(E(1, f)), &s, &t);
+    if (d < radius && interior_edge_contact(s, t)) best = std::min(best, d);
+  }
+  return best;
+}
+
 double min_self_distance(const Points& x, const Triangles& F, double radius) {
   double best = std::numeric_limits<double>::infinity();
   if (F.cols() == 0 || !(radius > 0)) return best;
@@ -294,23 +407,43 @@ std::vector<ProximityPair> proximity_pairs(const Points& x, const Points& v, dou
   return out;
 }
 
-Repulsion repulsion(const Vec12& x, const Vec12& v, double radius, double k, double c) {
+std::vector<EdgeProximityPair> edge_proximity_pairs(const Points& x, const Points& v, double h,
+                                                    const Eigen::Matrix2Xi& E, double radius) {
+  std::vector<EdgeProximityPair> out;
+  if (E.cols() == 0 || !(radius > 0) || !(h >= 0)) return out;
+  const Points x1 = x + h * v;
+  // Cells as `proximity_pairs` (the mean edge length from the edge list).
+  double len = 0;
+  for (Index e = 0; e < E.cols(); ++e) len += (x.col(E(1, e)) - x.col(E(0, e))).norm();
+  len /= static_cast<double>(E.cols());
+  const double cell = std::max({len, 2 * radius, displacement_quantile(x, x1, 0.9) + radius});
+  if (!(cell > 0) || !std::isfinite(cell)) return out;
+  for (const auto& [e, f] : edge_candidate_pairs(x, x1, E, 0.5 * radius, cell)) {
+    const int a0 = E(0, e), a1 = E(1, e), b0 = E(0, f), b1 = E(1, f);
+    double s, t;
+    const double d = segment_segment_distance(x.col(a0), x.col(a1), x.col(b0), x.col(b1), &s, &t);
+    if (!(d > 0) || !interior_edge_contact(s, t)) continue;
+    const Vec3 n = ((1 - s) * x.col(a0) + s * x.col(a1) - (1 - t) * x.col(b0) - t * x.col(b1)) / d;
+    const Vec3 vrel = (1 - s) * v.col(a0) + s * v.col(a1) - (1 - t) * v.col(b0) - t * v.col(b1);
+    const double approach = -vrel.dot(n);
+    if (d >= radius && d - h * approach >= radius) continue;
+    out.push_back({e, f, s, t});
+  }
+  return out;
+}
+
+namespace {
+
+// The damped penalty spring of `repulsion` / `edge_repulsion` on the distance d along n, with the
+// closest-point weights w of the four vertices (∇d = w ⊗ n).
+Repulsion penalty(const Eigen::Vector4d& w, const Vec3& n, double d, const Vec12& v, double radius,
+                  double k, double c) {
   Repulsion r;
-  Vec3 bary;
-  const Vec3 p = x.segment<3>(0);
-  const double d =
-      point_triangle_distance(p, x.segment<3>(3), x.segment<3>(6), x.segment<3>(9), &bary);
-  if (!(d > 0)) return r;
-  const Vec3 q = bary(0) * x.segment<3>(3) + bary(1) * x.segment<3>(6) + bary(2) * x.segment<3>(9);
-  const Vec3 n = (p - q) / d;
-  const Eigen::Vector4d w(1, -bary(0), -bary(1), -bary(2));
-  Vec12 g;  // ∇d = w ⊗ n (exact: the closest point is a minimum over the barycentric point)
+  Vec12 g;
   for (int a = 0; a < 4; ++a) g.segment<3>(3 * a) = w(a) * n;
   double vn = 0;
   for (int a = 0; a < 4; ++a) vn += w(a) * n.dot(v.segment<3>(3 * a));
   if (d >= radius) {
-    // Beyond the radius but approaching: no force now, the stiffness only, so the solve resists
-    // the part of the step's own motion that would take the pair into the band.
     if (vn < 0) r.stiffness = k * g * g.transpose();
     return r;
   }
@@ -324,41 +457,69 @@ Repulsion repulsion(const Vec12& x, const Vec12& v, double radius, double k, dou
   return r;
 }
 
+}  // namespace
+
+Repulsion edge_repulsion(const Vec12& x, const Vec12& v, double radius, double k, double c) {
+  double s, t;
+  const double d = segment_segment_distance(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6),
+                                            x.segment<3>(9), &s, &t);
+  if (!(d > 0) || !interior_edge_contact(s, t)) return {};
+  const Vec3 pa = (1 - s) * x.segment<3>(0) + s * x.segment<3>(3);
+  const Vec3 pb = (1 - t) * x.segment<3>(6) + t * x.segment<3>(9);
+  // ∇d = w ⊗ n (exact: the closest points are a minimum over both edges' parameters, inside).
+  return penalty(Eigen::Vector4d(1 - s, s, -(1 - t), -t), (pa - pb) / d, d, v, radius, k, c);
+}
+
+Repulsion repulsion(const Vec12& x, const Vec12& v, double radius, double k, double c) {
+  Vec3 bary;
+  const Vec3 p = x.segment<3>(0);
+  const double d =
+      point_triangle_distance(p, x.segment<3>(3), x.segment<3>(6), x.segment<3>(9), &bary);
+  if (!(d > 0)) return {};
+  const Vec3 q = bary(0) * x.segment<3>(3) + bary(1) * x.segment<3>(6) + bary(2) * x.segment<3>(9);
+  // ∇d = w ⊗ n (exact: the closest point is a minimum over the barycentric point). Beyond the
+  // radius but approaching: no force now, the stiffness only, so the solve resists the part of
+  // the step's own motion that would take the pair into the band (`penalty`).
+  return penalty(Eigen::Vector4d(1, -bary(0), -bary(1), -bary(2)), (p - q) / d, d, v, radius, k, c);
+}
+
 SelfCollider::SelfCollider(const Triangles& F, Eigen::VectorXd inverse_mass, double thickness,
-                           double friction, int sweeps)
+                           double friction, int sweeps, bool edge_edge)
     : F_(F),
       inv_mass_(std::move(inverse_mass)),
       thickness_(thickness),
       friction_(friction),
       sweeps_(sweeps) {
   CLOTHMIX_ASSERT(thickness_ > 0 && friction_ >= 0 && sweeps_ >= 0, "self-collision settings");
+  if (edge_edge && F_.cols() > 0) edges_ = mesh::build_topology(F_, inv_mass_.size()).edges;
 }
 
 SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v1, double h,
                                          const std::vector<Collider>& colliders,
-                                         std::vector<std::pair<int, int>>* candidates) const {
+                                         SelfPairs* candidates) const {
   SelfCollisionStats st;
   CLOTHMIX_ASSERT(x0.cols() == x1.cols() && v1.cols() == x1.cols() && inv_mass_.size() == x1.cols(),
                   "sizes");
   if (F_.cols() == 0 || sweeps_ == 0 || !(h > 0)) return st;
   const double thick = thickness_;
-  std::vector<std::pair<int, int>> own;
+  SelfPairs own;
   if (!candidates || candidates->empty()) {
     // Cells about one edge long, or larger when most vertices move further than that in the
     // step.
     const double cell = std::max(
         {mean_edge_length(x1, F_), 4 * thick, displacement_quantile(x0, x1, 0.9) + 2 * thick});
     if (!std::isfinite(cell)) return st;
-    own = candidate_pairs(x0, x1, F_, thick, cell);
+    own.vertex_triangle = candidate_pairs(x0, x1, F_, thick, cell);
+    if (edges_.cols() > 0) own.edge_edge = edge_candidate_pairs(x0, x1, edges_, thick, cell);
     if (candidates) *candidates = std::move(own);
   }
-  const std::vector<std::pair<int, int>>& pairs = candidates ? *candidates : own;
+  const SelfPairs& pairs = candidates ? *candidates : own;
   return sweep(x0, x1, v1, h, colliders, pairs, sweeps_, nullptr);
 }
 
 SelfCollisionStats SelfCollider::project(const Points& x0, Points& x1, Points& v1,
                                          const std::vector<Collider>& colliders,
-                                         const std::vector<std::pair<int, int>>& pairs, int sweeps,
+                                         const SelfPairs& pairs, int sweeps,
                                          std::vector<int>* moved) const {
   CLOTHMIX_ASSERT(x0.cols() == x1.cols() && v1.cols() == x1.cols() && inv_mass_.size() == x1.cols(),
                   "sizes");
@@ -368,7 +529,7 @@ SelfCollisionStats SelfCollider::project(const Points& x0, Points& x1, Points& v
 
 SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1, double h,
                                        const std::vector<Collider>& colliders,
-                                       const std::vector<std::pair<int, int>>& pairs, int sweeps,
+                                       const SelfPairs& pairs, int sweeps,
                                        std::vector<int>* moved) const {
   SelfCollisionStats st;
   const double thick = thickness_;
@@ -378,7 +539,10 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
   // A vertex pushed into a collider is projected back out of it right away, so a layer resting
   // on the ground ends up lifted over the sweeps rather than the layer below it pushed down.
   const Eigen::VectorXd& w = inv_mass_;
-  std::vector<char> hit(pairs.size(), 0);
+  const std::vector<std::pair<int, int>>& vt_pairs = pairs.vertex_triangle;
+  const std::vector<std::pair<int, int>>& ee_pairs = pairs.edge_edge;
+  CLOTHMIX_ASSERT(ee_pairs.empty() || edges_.cols() > 0, "edge–edge pairs without the edge list");
+  std::vector<char> hit(vt_pairs.size(), 0), hit_ee(ee_pairs.size(), 0);
 
   const auto push_out = [&](Index i) { push_out_of_colliders(colliders, x1, v1, i); };
 
@@ -488,6 +652,112 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
     return true;
   };
 
+  // One edge–edge pair (edges e and f, no common vertex): returns whether it was corrected.
+  const auto correct_edges = [&](int e, int f) -> bool {
+    const int k[4] = {edges_(0, e), edges_(1, e), edges_(0, f), edges_(1, f)};
+    const Vec3 a0 = x1.col(k[0]), a1 = x1.col(k[1]), b0 = x1.col(k[2]), b1 = x1.col(k[3]);
+    const Vec3 a00 = x0.col(k[0]), a10 = x0.col(k[1]), b00 = x0.col(k[2]), b10 = x0.col(k[3]);
+    const Vec3 ea = a1 - a0, eb = b1 - b0;
+    const Vec3 cr = ea.cross(eb);
+    const double crn = cr.norm();
+    const bool lines = crn > 1e-6 * ea.norm() * eb.norm();
+    // Cheap test first (the coupled limiter projects the close pairs after every one of its
+    // sweeps): lines at least a thickness apart bound the edges' distance, and unless the lines'
+    // signed distance changed sign in the step there is nothing to correct.
+    if (lines) {
+      const double sdl = (a0 - b0).dot(cr) / crn;
+      if (std::abs(sdl) >= thick * (1 - 1e-9)) {
+        const Vec3 cr0 = (a10 - a00).cross(b10 - b00);
+        const bool flipped = cr0.norm() > 1e-6 * (a10 - a00).norm() * (b10 - b00).norm() &&
+                             cr0.dot(cr) > 0 && ((a00 - b00).dot(cr0) >= 0) != (sdl >= 0);
+        if (!flipped) return false;
+      }
+    }
+    double s, t;
+    const double d = segment_segment_distance(a0, a1, b0, b1, &s, &t);
+    // Closest points at an end of either edge: a vertex contact (the vertex–triangle pairs').
+    // Further apart than the thickness is not enough to leave it: the edges may have gone through
+    // each other.
+    if (!interior_edge_contact(s, t)) return false;
+    const Vec3 pa = (1 - s) * a0 + s * a1, pb = (1 - t) * b0 + t * b1;
+    // Signed distance along the common normal ea × eb (= ± d, the closest points being inside);
+    // nearly parallel edges (sin below 1e-6): the closest-point direction, no side.
+    Vec3 nc;
+    double sd;
+    if (lines) {
+      nc = cr / crn;
+      sd = (pa - pb).dot(nc);
+    } else {
+      if (!(d > 0)) return false;
+      nc = (pa - pb) / d;
+      sd = d;
+    }
+    double side = sd >= 0 ? 1.0 : -1.0;
+    if (lines) {
+      // The side from the start of the step holds if the edges went through each other: the
+      // signed distance of their lines changed sign (the common normal kept its orientation) and
+      // at that moment (linearly interpolated) the lines' closest points were inside both edges,
+      // within a thickness. Edges whose lines crossed beside them keep the current side.
+      const Vec3 ea0 = a10 - a00, eb0 = b10 - b00;
+      const Vec3 cr0 = ea0.cross(eb0);
+      const double crn0 = cr0.norm();
+      if (crn0 > 1e-6 * ea0.norm() * eb0.norm() && cr0.dot(nc) > 0) {
+        const double sd0 = (a00 - b00).dot(cr0 / crn0);
+        if ((sd0 >= 0) != (sd >= 0)) {
+          const double tau = sd0 / (sd0 - sd);
+          const Vec3 at = a00 + tau * (a0 - a00), bt = b00 + tau * (b0 - b00);
+          const Vec3 eat = ea0 + tau * (ea - ea0), ebt = eb0 + tau * (eb - eb0);
+          // Closest points of the two lines at that moment (unclamped).
+          const Vec3 r = at - bt;
+          const double aa = eat.squaredNorm(), bb = eat.dot(ebt), cc = ebt.squaredNorm();
+          const double dd = eat.dot(r), ff = ebt.dot(r);
+          const double den = aa * cc - bb * bb;
+          if (den > 1e-12 * aa * cc) {
+            const double sl = (bb * ff - cc * dd) / den, tl = (aa * ff - bb * dd) / den;
+            const double tola = thick / std::max(std::sqrt(aa), 1e-300);
+            const double tolb = thick / std::max(std::sqrt(cc), 1e-300);
+            if (sl >= -tola && sl <= 1 + tola && tl >= -tolb && tl <= 1 + tolb)
+              side = sd0 >= 0 ? 1.0 : -1.0;
+          }
+        }
+      }
+    }
+    const double gap = side * sd;
+    if (gap >= thick * (1 - 1e-9)) return false;
+    // The edges can only be behind each other by what they moved relative to each other.
+    const Vec3 rel = (pa - ((1 - s) * a00 + s * a10)) - (pb - ((1 - t) * b00 + t * b10));
+    if (gap < -(rel.norm() + thick)) return false;
+    const Vec3 nn = side * nc;
+    const double wt[4] = {1 - s, s, -(1 - t), -t};
+    double denom = 0;
+    for (int a = 0; a < 4; ++a) denom += wt[a] * wt[a] * w(k[a]);
+    if (!(denom > 0)) return false;
+    // No vertex moves further than the gap in one correction (as for vertex–triangle pairs).
+    for (int a = 0; a < 4; ++a) denom = std::max(denom, std::abs(wt[a]) * w(k[a]));
+    const double lam = (thick - gap) / denom;
+    max_move = std::max(max_move, thick - gap);
+    for (int a = 0; a < 4; ++a) x1.col(k[a]) += wt[a] * w(k[a]) * lam * nn;
+    if (moved)
+      for (int a = 0; a < 4; ++a)
+        if (wt[a] * w(k[a]) != 0) moved->push_back(k[a]);
+    if (velocity) {
+      Vec3 vrel = Vec3::Zero();
+      for (int a = 0; a < 4; ++a) vrel += wt[a] * v1.col(k[a]);
+      const double vn = vrel.dot(nn);
+      const double dvn = std::max(-vn, 0.0) + (thick - gap) / h;
+      Vec3 dv = Vec3::Zero();
+      if (vn < 0) dv -= vn * nn;
+      const Vec3 vt = vrel - vn * nn;
+      const double lt = vt.norm();
+      if (lt > 0) dv -= std::min(1.0, friction_ * dvn / lt) * vt;
+      const Vec3 j = dv / denom;
+      for (int a = 0; a < 4; ++a) v1.col(k[a]) += wt[a] * w(k[a]) * j;
+    }
+    if (!colliders.empty())
+      for (int a = 0; a < 4; ++a) push_out(k[a]);
+    return true;
+  };
+
   // Whether a pair is corrected depends only on the start and current positions of its four
   // vertices, so after the first sweep a pair is looked at again only when one of them moved since
   // its last look (same result bit for bit as visiting every pair in every sweep). `stamp` counts
@@ -495,12 +765,12 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
   // move all four vertices, and the collider push-outs move only those), a pair the count at its
   // last look.
   std::vector<std::int64_t> moved_at(static_cast<std::size_t>(x1.cols()), 0);
-  std::vector<std::int64_t> looked_at(pairs.size(), 0);
+  std::vector<std::int64_t> looked_at(vt_pairs.size(), 0), looked_at_ee(ee_pairs.size(), 0);
   std::int64_t stamp = 0;
   for (int s = 0; s < sweeps; ++s) {
     int count = 0;
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const int i = pairs[p].first, t = pairs[p].second;
+    for (std::size_t p = 0; p < vt_pairs.size(); ++p) {
+      const int i = vt_pairs[p].first, t = vt_pairs[p].second;
       const auto mi = static_cast<std::size_t>(i);
       const auto m0 = static_cast<std::size_t>(F_(0, t)), m1 = static_cast<std::size_t>(F_(1, t)),
                  m2 = static_cast<std::size_t>(F_(2, t));
@@ -515,11 +785,30 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
         moved_at[mi] = moved_at[m0] = moved_at[m1] = moved_at[m2] = stamp;
       }
     }
+    // Edge–edge pairs after the vertex–triangle ones, in the same sweep.
+    for (std::size_t p = 0; p < ee_pairs.size(); ++p) {
+      const int e = ee_pairs[p].first, f = ee_pairs[p].second;
+      const std::size_t m[4] = {
+          static_cast<std::size_t>(edges_(0, e)), static_cast<std::size_t>(edges_(1, e)),
+          static_cast<std::size_t>(edges_(0, f)), static_cast<std::size_t>(edges_(1, f))};
+      if (s > 0 && std::max({moved_at[m[0]], moved_at[m[1]], moved_at[m[2]], moved_at[m[3]]}) <=
+                       looked_at_ee[p])
+        continue;
+      looked_at_ee[p] = stamp;
+      if (correct_edges(e, f)) {
+        ++count;
+        hit_ee[p] = 1;
+        ++stamp;
+        for (const std::size_t mk : m) moved_at[mk] = stamp;
+      }
+    }
     ++st.sweeps;
     st.corrections += count;
     if (count == 0) break;
   }
   for (char c : hit) st.pairs += c;
+  for (char c : hit_ee) st.edge_pairs += c;
+  st.pairs += st.edge_pairs;
   st.max_correction = max_move;
   return st;
 }

@@ -98,6 +98,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
     j["solver"]["self_sweeps"] = s.self_sweeps;
     j["solver"]["self_strain_check"] = s.self_strain_check;
     j["solver"]["self_repulsion"] = s.self_repulsion;
+    j["solver"]["self_edge_edge"] = s.self_edge_edge;
   }
   // Only the causes that occurred, so a frame without retries has an empty object.
   const auto causes_json = [](const RetryCauses& c) {

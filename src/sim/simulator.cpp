@@ -47,7 +47,7 @@ struct ClothSimulator::Impl {
       for (const auto& p : s.pins)
         for (int vi : p.vertices) inv(vi) = 0;
       self.emplace(s.mesh.F, std::move(inv), s.solver.self_thickness, s.solver.self_friction,
-                   s.solver.self_sweeps);
+                   s.solver.self_sweeps, s.solver.self_edge_edge);
     }
   }
 
@@ -62,7 +62,7 @@ struct ClothSimulator::Impl {
     SelfCollisionStats sc;
     if (!self || !r.finite) return sc;
     const Points x_solved = scene.solver.self_strain_rounds > 0 ? r.x : Points();
-    std::vector<std::pair<int, int>> candidates;
+    SelfPairs candidates;
     sc = self->resolve(x_prev, r.x, r.v, h, scene.colliders, &candidates);
     limit_after_self(x_prev, x_solved, r, h, sc, candidates);
     const double limit = std::max(2 * scene.solver.self_thickness, 0.01);
@@ -97,8 +97,7 @@ struct ClothSimulator::Impl {
   // Inside each limiter call the pass's close pairs are constraints as well, projected between its
   // sweeps (below), so that the call ends with both the band and the separation met.
   void limit_after_self(const Points& x_prev, const Points& x_solved, detail::StepOutcome& r,
-                        double h, SelfCollisionStats& sc,
-                        std::vector<std::pair<int, int>>& candidates) const {
+                        double h, SelfCollisionStats& sc, SelfPairs& candidates) const {
     constexpr double kBandShare = 0.8;
     const int rounds = scene.solver.self_strain_rounds;
     if (rounds <= 0 || scene.material.strain_limit <= 0 || sc.corrections == 0) return;
@@ -116,7 +115,7 @@ struct ClothSimulator::Impl {
     constexpr double kReach = 2.0;
     constexpr double kPairSlack = 0.1;
     const double thick = self->thickness();
-    std::vector<std::pair<int, int>> close;
+    SelfPairs close;
     const detail::ClothSystem::CoupledProjection couple = [&](Points& xs, std::vector<int>& moved) {
       const SelfCollisionStats st =
           self->project(x_prev, xs, r.v, scene.colliders, close, 1, &moved);
@@ -126,10 +125,15 @@ struct ClothSimulator::Impl {
     for (int round = 0; round < rounds; ++round) {
       if (system.max_strain(r.x) <= scene.material.max_strain) break;
       close.clear();
-      for (const auto& [vi, tri] : candidates)
+      for (const auto& [vi, tri] : candidates.vertex_triangle)
         if (point_triangle_distance(r.x.col(vi), r.x.col(F(0, tri)), r.x.col(F(1, tri)),
                                     r.x.col(F(2, tri))) < kReach * thick)
-          close.emplace_back(vi, tri);
+          close.vertex_triangle.emplace_back(vi, tri);
+      const Eigen::Matrix2Xi& E = self->edges();
+      for (const auto& [e, f] : candidates.edge_edge)
+        if (segment_segment_distance(r.x.col(E(0, e)), r.x.col(E(1, e)), r.x.col(E(0, f)),
+                                     r.x.col(E(1, f))) < kReach * thick)
+          close.edge_edge.emplace_back(e, f);
       system.limit_strain(r.x, band, scene.solver.strain_limit_sweeps, &pushed,
                           close.empty() ? nullptr : &couple);
       // Should the two not meet within the sweeps (the last move the pairs' projection, an edge

@@ -705,7 +705,13 @@ void ClothSystem::add_repulsion(const Points& x, const Points& v, double h, Eige
   const double thick = scene_.solver.self_thickness;
   const double radius = 2 * thick;
   const auto pairs = proximity_pairs(x, v, h, scene_.mesh.F, radius);
-  if (pairs.empty()) return;
+  // Edge–edge pairs (`solver.self_edge_edge`): the same spring between the closest points of two
+  // edges without a common vertex (`edge_repulsion`), its mass at the contact point
+  // 1 / Σ w_a² / m_a with the closest points' weights w = (1 − s, s, −(1 − t), −t).
+  const auto edge_pairs = scene_.solver.self_edge_edge
+                              ? edge_proximity_pairs(x, v, h, topo_.edges, radius)
+                              : std::vector<EdgeProximityPair>();
+  if (pairs.empty() && edge_pairs.empty()) return;
   const auto inv_mass = [&](int i) {
     return pinned_[static_cast<std::size_t>(i)] >= 0 ? 0.0 : 1.0 / mass_(i);
   };
@@ -713,18 +719,7 @@ void ClothSystem::add_repulsion(const Points& x, const Points& v, double h, Eige
   std::vector<Eigen::Triplet<double>> extra;
   const double h2 = h * h;
   Vec12 xl, vl;
-  for (const auto& pr : pairs) {
-    const int idx[4] = {pr.vertex, scene_.mesh.F(0, pr.triangle), scene_.mesh.F(1, pr.triangle),
-                        scene_.mesh.F(2, pr.triangle)};
-    double wsum = inv_mass(idx[0]);
-    for (int a = 0; a < 3; ++a) wsum += pr.bary(a) * pr.bary(a) * inv_mass(idx[a + 1]);
-    if (!(wsum > 0)) continue;
-    const double m = 1.0 / wsum;
-    for (int a = 0; a < 4; ++a) {
-      xl.segment<3>(3 * a) = x.col(idx[a]);
-      vl.segment<3>(3 * a) = v.col(idx[a]);
-    }
-    const Repulsion rep = repulsion(xl, vl, radius, kStiffness * m / h2, m / h);
+  const auto assemble = [&](const int(&idx)[4], const Repulsion& rep) {
     // As the elastic terms: A += h² K + h D, b += h f − h² K v.
     const Mat12 Al = h2 * rep.stiffness + h * rep.damping;
     const Vec12 bl = h * rep.force - h2 * (rep.stiffness * vl);
@@ -741,6 +736,31 @@ void ClothSystem::add_repulsion(const Points& x, const Points& v, double h, Eige
         }
       }
     }
+  };
+  // One pair: its four vertices, their weights at the contact point (the pair's mass is
+  // 1 / Σ w_a² / m_a) and the kernel (`repulsion` or `edge_repulsion`).
+  const auto add_pair = [&](const int(&idx)[4], const double(&w)[4], auto kernel) {
+    double wsum = 0;
+    for (int a = 0; a < 4; ++a) wsum += w[a] * w[a] * inv_mass(idx[a]);
+    if (!(wsum > 0)) return;
+    const double m = 1.0 / wsum;
+    for (int a = 0; a < 4; ++a) {
+      xl.segment<3>(3 * a) = x.col(idx[a]);
+      vl.segment<3>(3 * a) = v.col(idx[a]);
+    }
+    assemble(idx, kernel(xl, vl, radius, kStiffness * m / h2, m / h));
+  };
+  for (const auto& pr : pairs) {
+    const int idx[4] = {pr.vertex, scene_.mesh.F(0, pr.triangle), scene_.mesh.F(1, pr.triangle),
+                        scene_.mesh.F(2, pr.triangle)};
+    const double w[4] = {1, pr.bary(0), pr.bary(1), pr.bary(2)};
+    add_pair(idx, w, repulsion);
+  }
+  for (const auto& pr : edge_pairs) {
+    const int idx[4] = {topo_.edges(0, pr.edge_a), topo_.edges(1, pr.edge_a),
+                        topo_.edges(0, pr.edge_b), topo_.edges(1, pr.edge_b)};
+    const double w[4] = {1 - pr.s, pr.s, 1 - pr.t, pr.t};
+    add_pair(idx, w, edge_repulsion);
   }
   if (extra.empty()) return;
   // The blocks outside the pattern: A = pattern + E, merged column by column (E's blocks are

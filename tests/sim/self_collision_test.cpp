@@ -1,6 +1,8 @@
-// Self-collision: the point–triangle distance, one vertex crossing a triangle, and a sheet that
-// falls edge first onto the ground and folds onto itself (layers stay apart with the pass on and
-// pass through each other with it off).
+// Self-collision: the point–triangle and segment–segment distances, one vertex crossing a
+// triangle, one edge crossing another, the repulsion springs against finite differences, a sheet
+// that falls edge first onto the ground and folds onto itself (layers stay apart with the pass on
+// and pass through each other with it off), and two narrow strips crossing at right angles (one
+// falls through the other without edge–edge pairs).
 #include "clothmix/sim/self_collision.hpp"
 
 #include <gtest/gtest.h>
@@ -123,7 +125,10 @@ TEST(SelfCollision, VertexPassingThePlaneBesideTheFaceKeepsItsSide) {
   Eigen::VectorXd inv = Eigen::VectorXd::Ones(6);
   inv.head(3).setZero();
   const double thick = 0.005;
-  const SelfCollider sc(F, inv, thick, /*friction=*/0.0, /*sweeps=*/4);
+  // Vertex–triangle pairs only: the vertex's own edges to its two far vertices (at y = 5) end the
+  // step through the face (edge 3–4 meets y = 0 at z = 0.90) having passed the face's edge z = 1
+  // 1 mm from it, which the edge–edge pairs would undo.
+  const SelfCollider sc(F, inv, thick, /*friction=*/0.0, /*sweeps=*/4, /*edge_edge=*/false);
   const auto st = sc.resolve(x0, x1, v1, 1.0 / 24);
   EXPECT_EQ(st.pairs, 1);
   EXPECT_NEAR(x1(1, 3), -thick, 1e-12);  // pushed down to the thickness, not up over the face
@@ -258,7 +263,7 @@ TEST(SelfCollision, ResolveReusesItsCandidatePairs) {
   Eigen::VectorXd inv = Eigen::VectorXd::Ones(6);
   inv.head(3).setZero();
   const SelfCollider sc(F, inv, 0.005, 0.3, 4);
-  std::vector<std::pair<int, int>> cand;
+  SelfPairs cand;
   Points xa = x1, va = v1;
   const auto first = sc.resolve(x0, xa, va, 1.0 / 24, {}, &cand);
   EXPECT_EQ(first.pairs, 1);
@@ -384,6 +389,307 @@ TEST(SelfCollision, RepulsionForceAndJacobianMatchFiniteDifferences) {
   EXPECT_EQ(repulsion(far, down, radius, k, c).damping, Mat12::Zero());
   EXPECT_GT(repulsion(far, down, radius, k, c).stiffness.norm(), 0);
   EXPECT_EQ(repulsion(far, -down, radius, k, c).stiffness, Mat12::Zero());
+}
+
+// Segment–segment closest points: crossing, skew with an end closest, parallel (overlapping and
+// not), and a degenerate segment.
+TEST(SelfCollision, SegmentSegmentDistanceInEveryCase) {
+  double s, t;
+  // Crossing at right angles, 0.3 apart, at s = 0.25, t = 0.75.
+  EXPECT_NEAR(segment_segment_distance(Vec3(-1, 0, 0), Vec3(3, 0, 0), Vec3(0, 0.3, -3),
+                                       Vec3(0, 0.3, 1), &s, &t),
+              0.3, 1e-15);
+  EXPECT_NEAR(s, 0.25, 1e-15);
+  EXPECT_NEAR(t, 0.75, 1e-15);
+  EXPECT_TRUE(interior_edge_contact(s, t));
+  // Skew, the closest point of the second at its end q0.
+  EXPECT_NEAR(segment_segment_distance(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.5, 0.2, 0.1),
+                                       Vec3(0.5, 1, 2), &s, &t),
+              std::sqrt(0.05), 1e-15);
+  EXPECT_NEAR(s, 0.5, 1e-15);
+  EXPECT_EQ(t, 0.0);
+  EXPECT_FALSE(interior_edge_contact(s, t));
+  // Parallel and overlapping: a closest pair at 0.1 (not unique), with an end of one edge.
+  const double dp = segment_segment_distance(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.5, 0.1, 0),
+                                             Vec3(2, 0.1, 0), &s, &t);
+  EXPECT_NEAR(dp, 0.1, 1e-15);
+  EXPECT_TRUE(s == 0 || s == 1 || t == 0 || t == 1);
+  // Parallel, end to end: the two near ends.
+  EXPECT_NEAR(
+      segment_segment_distance(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(3, 0, 0), Vec3(2, 0, 0), &s, &t),
+      1.0, 1e-15);
+  EXPECT_EQ(s, 1.0);
+  EXPECT_EQ(t, 1.0);
+  // Almost parallel (1e-9 rad) and overlapping: a distance the parallel case agrees with.
+  EXPECT_NEAR(segment_segment_distance(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.2, 0.1, 0),
+                                       Vec3(0.8, 0.1 + 6e-10, 0)),
+              0.1, 1e-9);
+  // A point against a segment.
+  EXPECT_NEAR(segment_segment_distance(Vec3(0.5, 2, 0), Vec3(0.5, 2, 0), Vec3(0, 0, 0),
+                                       Vec3(1, 0, 0), &s, &t),
+              2.0, 1e-15);
+  EXPECT_EQ(s, 0.0);
+  EXPECT_NEAR(t, 0.5, 1e-15);
+}
+
+// The edge–edge repulsion spring: force = −∇E, stiffness = the Jacobian's positive-definite part
+// (exact as the distance reaches the radius), dashpot = −∂f/∂v on an approach only, all within a
+// relative 1e-5 of central differences; zero when the closest points are at an end.
+TEST(SelfCollision, EdgeRepulsionForceAndJacobianMatchFiniteDifferences) {
+  const double radius = 0.01, k = 3.0, c = 0.2;
+  // Two skew edges at an angle (neither parallel nor perpendicular), 6 mm apart, their closest
+  // points inside both.
+  Vec12 x;
+  x << -0.04, 0.001, 0.003, 0.05, -0.002, 0.001,  // a0, a1
+      0.012, 0.011, -0.05, -0.006, 0.003, 0.045;  // b0, b1
+  double s0, t0;
+  const double d0 = segment_segment_distance(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6),
+                                             x.segment<3>(9), &s0, &t0);
+  ASSERT_TRUE(interior_edge_contact(s0, t0));
+  ASSERT_GT(d0, 0.3 * radius);
+  ASSERT_LT(d0, 0.9 * radius);
+  const Vec3 n0 = ((1 - s0) * x.segment<3>(0) + s0 * x.segment<3>(3) - (1 - t0) * x.segment<3>(6) -
+                   t0 * x.segment<3>(9)) /
+                  d0;
+  // Approaching: edge a towards edge b along n, plus a drift.
+  Vec12 v = 0.01 * Vec12::LinSpaced(-0.3, 0.4);
+  v.segment<3>(0) -= 0.5 * n0;
+  v.segment<3>(3) -= 0.5 * n0;
+  const Repulsion r = edge_repulsion(x, v, radius, k, c);
+  ASSERT_GT(r.energy, 0);
+  const Vec12 spring = edge_repulsion(x, v, radius, k, 0).force;
+  Vec12 g;
+  for (int j = 0; j < 12; ++j) {
+    Vec12 xp = x, xm = x;
+    xp(j) += 1e-7;
+    xm(j) -= 1e-7;
+    g(j) =
+        (edge_repulsion(xp, v, radius, k, 0).energy - edge_repulsion(xm, v, radius, k, 0).energy) /
+        2e-7;
+  }
+  EXPECT_LT((spring + g).norm(), 1e-5 * spring.norm());
+  // The two edges' forces are equal and opposite, and the pair's momentum is kept.
+  EXPECT_LT(
+      (spring.segment<3>(0) + spring.segment<3>(3) + spring.segment<3>(6) + spring.segment<3>(9))
+          .norm(),
+      1e-12 * spring.norm());
+  for (const Mat12& m : {r.stiffness, r.damping}) {
+    EXPECT_NEAR((m - m.transpose()).norm(), 0, 1e-12 * m.norm());
+    Eigen::SelfAdjointEigenSolver<Mat12> es(m);
+    EXPECT_GE(es.eigenvalues().minCoeff(), -1e-12 * std::max(1.0, m.norm()));
+  }
+  // Damping by differences in v.
+  ASSERT_GT(r.damping.norm(), 0);
+  Mat12 Dv;
+  for (int j = 0; j < 12; ++j) {
+    Vec12 vp = v, vm = v;
+    vp(j) += 1e-6;
+    vm(j) -= 1e-6;
+    Dv.col(j) =
+        (edge_repulsion(x, vp, radius, k, c).force - edge_repulsion(x, vm, radius, k, c).force) /
+        2e-6;
+  }
+  EXPECT_LT((Dv + r.damping).norm(), 1e-5 * r.damping.norm());
+  EXPECT_EQ(edge_repulsion(x, -v, radius, k, c).damping.norm(), 0.0);  // separating
+  // Stiffness by differences, edge a moved along n to just under the radius.
+  Vec12 xr = x;
+  for (int a = 0; a < 2; ++a) xr.segment<3>(3 * a) += (radius * (1 - 1e-7) - d0) * n0;
+  const Repulsion rr = edge_repulsion(xr, Vec12::Zero(), radius, k, 0);
+  ASSERT_GT(rr.energy, 0);
+  Mat12 J;
+  for (int j = 0; j < 12; ++j) {
+    Vec12 xp = xr, xm = xr;
+    xp(j) += 1e-9;
+    xm(j) -= 1e-9;
+    J.col(j) = (edge_repulsion(xp, Vec12::Zero(), radius, k, 0).force -
+                edge_repulsion(xm, Vec12::Zero(), radius, k, 0).force) /
+               2e-9;
+  }
+  EXPECT_LT((J + rr.stiffness).norm(), 1e-5 * rr.stiffness.norm());
+  // Out of range: no force, the stiffness only while approaching.
+  Vec12 far = x;
+  for (int a = 0; a < 2; ++a) far.segment<3>(3 * a) += 0.05 * n0;
+  EXPECT_EQ(edge_repulsion(far, v, radius, k, c).energy, 0.0);
+  EXPECT_EQ(edge_repulsion(far, v, radius, k, c).force, Vec12::Zero());
+  EXPECT_GT(edge_repulsion(far, v, radius, k, c).stiffness.norm(), 0);
+  EXPECT_EQ(edge_repulsion(far, -v, radius, k, c).stiffness, Mat12::Zero());
+  // Closest point at an end of edge b (a vertex contact): nothing.
+  Vec12 xe = x;
+  xe.segment<3>(6) = (1 - s0) * x.segment<3>(0) + s0 * x.segment<3>(3) - 0.004 * n0;
+  xe.segment<3>(9) = xe.segment<3>(6) - 0.02 * n0 + Vec3(0.001, 0.002, 0.0);
+  double se, te;
+  segment_segment_distance(xe.segment<3>(0), xe.segment<3>(3), xe.segment<3>(6), xe.segment<3>(9),
+                           &se, &te);
+  ASSERT_FALSE(interior_edge_contact(se, te));
+  EXPECT_EQ(edge_repulsion(xe, v, radius, k, c).stiffness, Mat12::Zero());
+}
+
+// Two triangles whose edges cross like a cross, no vertex near the other triangle: triangle 0
+// (vertices 0–2, pinned) hangs in z = 0 under its top edge along x at y = 0, triangle 1 (3–5)
+// stands in x = 0 on its bottom edge along z at height y.
+struct CrossedEdges {
+  Triangles F = (Triangles(3, 2) << 0, 3, 1, 4, 2, 5).finished();
+  Points x0;
+  explicit CrossedEdges(double y) : x0(3, 6) {
+    x0 << Vec3(-1, 0, 0), Vec3(1, 0, 0), Vec3(0, -1, 0), Vec3(0, y, -1), Vec3(0, y, 1),
+        Vec3(0, y + 1, 0);
+  }
+};
+
+TEST(SelfCollision, EdgesThatCrossedGoBackToTheirSide) {
+  const CrossedEdges ce(0.002);
+  const double thick = 0.005;
+  Eigen::VectorXd inv = Eigen::VectorXd::Ones(6);
+  inv.head(3).setZero();
+  // No vertex–triangle pair is close: the vertices are 1 m from the other triangle.
+  EXPECT_EQ(min_self_distance(ce.x0, ce.F, 0.1), std::numeric_limits<double>::infinity());
+  EXPECT_NEAR(min_edge_edge_distance(ce.x0, ce.F, 0.1), 0.002, 1e-15);
+  // Triangle 1 moves 5 mm down in the step: its bottom edge goes through the top edge of 0.
+  Points x1 = ce.x0, v1 = Points::Zero(3, 6);
+  for (int i = 3; i < 6; ++i) {
+    x1(1, i) -= 0.005;
+    x1(0, i) += 0.001;  // and 1 mm along x
+    v1.col(i) = Vec3(2.0, -0.12, 0);
+  }
+  const SelfCollider sc(ce.F, inv, thick, /*friction=*/0.5, /*sweeps=*/4);
+  Points xa = x1, va = v1;
+  SelfPairs cand;
+  const auto st = sc.resolve(ce.x0, xa, va, 1.0 / 24, {}, &cand);
+  EXPECT_TRUE(cand.vertex_triangle.empty());
+  EXPECT_FALSE(cand.edge_edge.empty());
+  EXPECT_EQ(st.pairs, 1);
+  EXPECT_EQ(st.edge_pairs, 1);
+  // Back above, at the thickness: the edge's two vertices (weights 1/2 each at the crossing) are
+  // lifted to y = thickness; only along the normal (y).
+  EXPECT_NEAR(xa(1, 3), thick, 1e-12);
+  EXPECT_NEAR(xa(1, 4), thick, 1e-12);
+  EXPECT_NEAR(xa(0, 3), 0.001, 1e-12);
+  EXPECT_EQ(xa.leftCols(3), ce.x0.leftCols(3));
+  EXPECT_NEAR(min_edge_edge_distance(xa, ce.F, 0.1), thick, 1e-12);
+  // Inelastic: no approaching normal velocity at the contact; friction slows the slide.
+  EXPECT_NEAR(0.5 * (va(1, 3) + va(1, 4)), 0.0, 1e-12);
+  EXPECT_GT(va(0, 3), 0.0);
+  EXPECT_LT(va(0, 3), 2.0);
+  // The position-only projection (the limiter's coupling) does the same, velocities untouched.
+  Points xp = x1, vp = v1;
+  const auto sp = sc.project(ce.x0, xp, vp, {}, cand, 4);
+  EXPECT_EQ(sp.edge_pairs, 1);
+  EXPECT_NEAR(xp(1, 3), thick, 1e-12);
+  EXPECT_EQ(vp, v1);
+  // Without edge–edge pairs the crossing stays.
+  const SelfCollider vt_only(ce.F, inv, thick, 0.5, 4, /*edge_edge=*/false);
+  Points xb = x1, vb = v1;
+  EXPECT_EQ(vt_only.resolve(ce.x0, xb, vb, 1.0 / 24).pairs, 0);
+  EXPECT_EQ(xb, x1);
+  // Edges that end close without having crossed are pushed apart on the side they are on: the
+  // upper edge lowered to 1 mm above goes back up by 4 mm.
+  Points xc = ce.x0, vc = Points::Zero(3, 6);
+  for (int i = 3; i < 6; ++i) xc(1, i) = 0.001 + (i == 5 ? 1.0 : 0.0);
+  sc.resolve(ce.x0, xc, vc, 1.0 / 24);
+  EXPECT_NEAR(xc(1, 3), thick, 1e-12);
+}
+
+// The edge–edge pairs of the repulsion: the crossing pair within the radius, in order, none with a
+// common vertex; approaching pairs beyond the radius too; none when the closest points are at an
+// end.
+TEST(SelfCollision, EdgeProximityPairsFindCrossingEdges) {
+  const CrossedEdges ce(0.006);
+  const auto topo = mesh::build_topology(ce.F, 6);
+  const auto pairs = edge_proximity_pairs(ce.x0, Points::Zero(3, 6), 1.0 / 24, topo.edges, 0.01);
+  ASSERT_EQ(pairs.size(), 1u);
+  const auto& p = pairs.front();
+  EXPECT_LT(p.edge_a, p.edge_b);
+  const int a0 = topo.edges(0, p.edge_a), a1 = topo.edges(1, p.edge_a);
+  const int b0 = topo.edges(0, p.edge_b), b1 = topo.edges(1, p.edge_b);
+  EXPECT_EQ(std::min({a0, a1, b0, b1}) < 3, std::max({a0, a1, b0, b1}) >= 3);
+  EXPECT_NEAR(p.s, 0.5, 1e-12);
+  EXPECT_NEAR(p.t, 0.5, 1e-12);
+  // 3 cm apart, out of the radius; found only when approaching faster than 2 cm per step.
+  const CrossedEdges far(0.03);
+  Points v = Points::Zero(3, 6);
+  EXPECT_TRUE(edge_proximity_pairs(far.x0, v, 1.0 / 24, topo.edges, 0.01).empty());
+  for (int i = 3; i < 6; ++i) v(1, i) = -0.6;  // 2.5 cm per step
+  EXPECT_EQ(edge_proximity_pairs(far.x0, v, 1.0 / 24, topo.edges, 0.01).size(), 1u);
+  // The upper triangle moved 1.5 m along z: its edge's end is the closest point.
+  CrossedEdges end(0.006);
+  for (int i = 3; i < 6; ++i) end.x0(2, i) += 1.5;
+  EXPECT_TRUE(edge_proximity_pairs(end.x0, Points::Zero(3, 6), 1.0 / 24, topo.edges, 0.01).empty());
+}
+
+// Two narrow strips crossing at right angles, one quad wide: strip A (8 × 2 vertices, 1.2 m along
+// x, 5 cm wide) pinned at its four end vertices 0.5 m above the ground, strip B (2 × 8, along z)
+// 10 cm above it, falling onto it. Their vertices are 17 cm apart along the strips, so none lies
+// over the other strip (the nearest is 6 cm beside it): only their edges meet. With edge–edge
+// proximity B comes to rest across A; with vertex–triangle pairs only it falls through.
+Scene crossing_strips(bool edge_edge) {
+  Scene s;
+  s.name = "strips";
+  mesh::GridOptions ga;
+  ga.nx = 8;
+  ga.ny = 2;
+  ga.width = 1.2;
+  ga.height = 0.05;
+  ga.origin = Vec3(-0.6, 0.5, -0.025);
+  mesh::GridOptions gb = ga;
+  gb.nx = 2;
+  gb.ny = 8;
+  gb.width = 0.05;
+  gb.height = 1.2;
+  gb.origin = Vec3(-0.025, 0.6, -0.6);
+  const mesh::TriMesh a = mesh::make_grid(ga), b = mesh::make_grid(gb);
+  const Index na = a.vertex_count();
+  s.mesh.V.resize(3, na + b.vertex_count());
+  s.mesh.V << a.V, b.V;
+  s.mesh.uv.resize(2, na + b.vertex_count());
+  s.mesh.uv << a.uv, b.uv;
+  s.mesh.F.resize(3, a.F.cols() + b.F.cols());
+  s.mesh.F << a.F, (b.F.array() + static_cast<int>(na)).matrix();
+  s.pins.push_back(PinSet{{0, 7, 8, 15}, {}});
+  s.colliders.push_back(Collider{});
+  s.frames = 36;
+  s.solver.self_collision = true;
+  s.solver.self_edge_edge = edge_edge;
+  return s;
+}
+
+// The smallest edge–edge distance between the strips over the run, and whether B's middle ends
+// above A's middle.
+TEST(SelfCollision, CrossingStripsDoNotPassThroughEachOther) {
+  const Scene on = crossing_strips(true);
+  const double thick = on.solver.self_thickness;
+  const SimResult r = simulate(on);
+  ASSERT_EQ(r.motion.X.cols(), on.frames);
+  double closest = std::numeric_limits<double>::infinity(), closest_vt = closest;
+  for (Index f = 0; f < r.motion.X.cols(); ++f) {
+    const Points x = frame_points(r.motion.X, f);
+    closest = std::min(closest, min_edge_edge_distance(x, on.mesh.F, 4 * thick));
+    // The landing (B meets A at frame 5) is edge against edge: no vertex within 4 · thickness of
+    // a triangle (later B slides along A and its vertices come within 9 mm of A's).
+    if (f <= 12) closest_vt = std::min(closest_vt, min_self_distance(x, on.mesh.F, 4 * thick));
+  }
+  EXPECT_GE(closest, 0.9 * thick);
+  EXPECT_EQ(closest_vt, std::numeric_limits<double>::infinity());
+  // B rests across A: at the end, the closest points of B's long edge x = −2.5 cm over A's middle
+  // (vertices 6 and 8 of B, z = ±8.6 cm) and A's long edge z = −2.5 cm (vertices 3 and 4, x =
+  // ±8.6 cm) have B's above A's, and B is off the ground.
+  const int nb = 16;  // B's first vertex
+  const auto b_over_a = [&](const SimResult& res) {
+    const Points x = frame_points(res.motion.X, res.motion.X.cols() - 1);
+    double sa, tb;
+    segment_segment_distance(x.col(3), x.col(4), x.col(nb + 6), x.col(nb + 8), &sa, &tb);
+    const Vec3 pa = (1 - sa) * x.col(3) + sa * x.col(4);
+    const Vec3 pb = (1 - tb) * x.col(nb + 6) + tb * x.col(nb + 8);
+    return std::pair<double, double>(pb(1) - pa(1), pb(1));
+  };
+  EXPECT_GT(b_over_a(r).first, 0.5 * thick);
+  EXPECT_GT(b_over_a(r).second, 0.3);
+  // Without edge–edge pairs B falls through A (within one step, frames 4–5) onto the ground.
+  const SimResult off = simulate(crossing_strips(false));
+  ASSERT_EQ(off.motion.X.cols(), on.frames);
+  EXPECT_LT(b_over_a(off).first, 0.0);
+  EXPECT_LT(b_over_a(off).second, 0.05);
+  // Deterministic.
+  EXPECT_EQ(simulate(on).motion.X, r.motion.X);
 }
 
 // A small free triangle 9 mm above a pinned one, falling at 0.5 m/s (21 mm per step at 24 steps

@@ -178,6 +178,12 @@ struct SolverSettings {
   /// 0: none (the pass alone, as before: drape_self 128×128 max 43.7 %, 2 rounds 9.2 %).
   /// docs/simulation.md, "Self-collision".
   int self_strain_rounds = 2;
+  /// With self_collision: edge–edge proximity as well — pairs of edges without a common vertex
+  /// whose closest points are inside both, in the repulsion (with self_repulsion) and in the pass,
+  /// so crossing edges (folds at an angle, narrow strips) cannot pass through each other without a
+  /// vertex coming near a triangle. false: vertex–triangle pairs only (as before).
+  /// docs/simulation.md, "Self-collision".
+  bool self_edge_edge = true;
 };
 
 /// Everything a run needs. Built by load_scene() or by hand.

@@ -5,7 +5,10 @@
 // cloth animation", §7.2): candidates from a spatial hash of the swept triangles, the side of
 // each vertex taken from the start of the step, position correction back to `thickness` on that
 // side, an inelastic impulse on the approaching relative normal velocity and Coulomb friction on
-// the relative tangential velocity. Deterministic: fixed pair order, Gauss–Seidel sweeps.
+// the relative tangential velocity. Edge–edge pairs (two edges without a common vertex whose
+// closest points are inside both) get the same treatment, so edges crossing each other cannot
+// pass through without a vertex coming near a triangle. Deterministic: fixed pair order,
+// Gauss–Seidel sweeps.
 #include <limits>
 #include <utility>
 #include <vector>
@@ -22,10 +25,27 @@ namespace clothmix::sim {
 double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
                                Vec3* bary = nullptr);
 
+/// Closest points of the segments p0–p1 and q0–q1 (Ericson, "Real-Time Collision Detection"
+/// §5.1.9): p0 + s (p1 − p0) and q0 + t (q1 − q0), s, t in [0, 1]. Parallel (or degenerate)
+/// segments take s at an end (0) and the t closest to it, clamped, then s again: a closest pair all
+/// the same. Returns the distance; s and t when given.
+double segment_segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1,
+                                double* s = nullptr, double* t = nullptr);
+
+/// Whether the closest points of two segments (as `segment_segment_distance` gives them) are
+/// inside both (0 < s, t < 1): an edge–edge contact. With s or t at an end the closest point is a
+/// vertex, which the vertex–triangle pairs of the triangles at the other edge already cover.
+inline bool interior_edge_contact(double s, double t) { return s > 0 && s < 1 && t > 0 && t < 1; }
+
 /// Smallest distance from any vertex of x (3 × N) to a triangle of F (3 × T) that does not contain
 /// it, over the pairs closer than `radius` (m); +inf when no pair is that close. O(N + T) with a
 /// spatial hash.
 double min_self_distance(const Points& x, const Triangles& F, double radius);
+
+/// Smallest distance between two edges of F (3 × T) without a common vertex whose closest points
+/// are inside both (`interior_edge_contact`), over the pairs closer than `radius` (m); +inf when no
+/// pair is that close. O(E) with a spatial hash.
+double min_edge_edge_distance(const Points& x, const Triangles& F, double radius);
 
 /// A vertex and a non-incident triangle near each other at the start of a step (repulsion in the
 /// implicit solve, docs/simulation.md "Self-collision").
@@ -41,6 +61,22 @@ struct ProximityPair {
 /// Pairs at distance zero (no normal) are left out.
 std::vector<ProximityPair> proximity_pairs(const Points& x, const Points& v, double h,
                                            const Triangles& F, double radius);
+
+/// Two edges without a common vertex near each other at the start of a step, their closest points
+/// inside both (repulsion in the implicit solve, docs/simulation.md "Self-collision").
+struct EdgeProximityPair {
+  int edge_a = 0;  ///< column of the 2 × E edge list, edge_a < edge_b
+  int edge_b = 0;
+  double s = 0;  ///< closest point of edge a: (1 − s) a0 + s a1
+  double t = 0;  ///< closest point of edge b: (1 − t) b0 + t b1
+};
+
+/// The edge–edge pairs (edge_a ascending, then edge_b) of the 2 × E edge list closer than `radius`
+/// at x, or approaching so that they would come within it during a step h at velocities v, with
+/// their closest points inside both edges: the same spatial hash as `proximity_pairs`, over the
+/// edges' boxes from x to x + h v. Pairs at distance zero (no normal) are left out.
+std::vector<EdgeProximityPair> edge_proximity_pairs(const Points& x, const Points& v, double h,
+                                                    const Eigen::Matrix2Xi& edges, double radius);
 
 /// A damped penalty spring between a vertex p and the closest point q = Σ β_a x_a of a triangle,
 /// pushing them apart to `radius` along n = (p − q) / |p − q|: with w = (1, −β0, −β1, −β2) and
@@ -59,9 +95,32 @@ struct Repulsion {
 /// x, v: p, a, b, c stacked (12). The closest point and n come from x.
 Repulsion repulsion(const Vec12& x, const Vec12& v, double radius, double k, double c);
 
+/// The same damped penalty spring between two edges a0–a1 and b0–b1 (x, v: a0, a1, b0, b1
+/// stacked): the closest points pa = (1 − s) a0 + s a1 and pb = (1 − t) b0 + t b1
+/// (`segment_segment_distance`), n = (pa − pb) / |pa − pb|, w = (1 − s, s, −(1 − t), −t); energy,
+/// force, stiffness k (w wᵀ) ⊗ (n nᵀ) and dashpot as in `repulsion` (∇d = w ⊗ n is exact while
+/// the closest points are inside both edges; the curvature term is left out). Nothing (all zero)
+/// when the closest points are not inside both edges (`interior_edge_contact`: a vertex contact,
+/// the vertex–triangle pairs' part) or coincide.
+Repulsion edge_repulsion(const Vec12& x, const Vec12& v, double radius, double k, double c);
+
+/// Candidate pairs of one self-collision pass: (vertex, triangle) pairs, vertex ascending then
+/// triangle, and (edge, edge) pairs of the collider's edge list without a common vertex, first
+/// edge ascending then the second (first < second).
+struct SelfPairs {
+  std::vector<std::pair<int, int>> vertex_triangle;
+  std::vector<std::pair<int, int>> edge_edge;
+  bool empty() const { return vertex_triangle.empty() && edge_edge.empty(); }
+  void clear() {
+    vertex_triangle.clear();
+    edge_edge.clear();
+  }
+};
+
 /// Counters of one resolve() call.
 struct SelfCollisionStats {
-  int pairs = 0;        ///< distinct vertex–triangle pairs corrected
+  int pairs = 0;        ///< distinct pairs corrected (vertex–triangle and edge–edge)
+  int edge_pairs = 0;   ///< of which edge–edge
   int corrections = 0;  ///< corrections applied over all sweeps
   int sweeps = 0;       ///< Gauss–Seidel sweeps run (the last found nothing to correct, unless
                         ///< the sweep limit was reached)
@@ -75,9 +134,10 @@ class SelfCollider {
   /// F: 3 × T triangles over `inverse_mass.size()` vertices; inverse masses in 1/kg (0 = pinned,
   /// never moved). thickness (m) is the separation kept between a vertex and a non-incident
   /// triangle, friction the Coulomb coefficient between layers, sweeps the maximum number of
-  /// Gauss–Seidel sweeps per call.
+  /// Gauss–Seidel sweeps per call. With `edge_edge`, pairs of edges without a common vertex whose
+  /// closest points are inside both are kept `thickness` apart as well (their mesh edges from F).
   SelfCollider(const Triangles& F, Eigen::VectorXd inverse_mass, double thickness, double friction,
-               int sweeps);
+               int sweeps, bool edge_edge = true);
 
   /// Resolves the step from x0 (3 × N, start of the step, assumed separated) to x1 with end
   /// velocities v1 (both 3 × N, modified in place), step h (s). A vertex whose projection falls
@@ -88,14 +148,20 @@ class SelfCollider {
   /// (inelastic) and its relative tangential velocity reduced by friction. Vertices pushed into a
   /// collider are projected back out of it.
   ///
-  /// `candidates` (optional): when empty, filled with the (vertex, triangle) candidate pairs of
-  /// this call (boxes over x0 and x1); when not empty, used instead of finding them again, as
-  /// further sweeps of the same pass (strain limiting between passes, simulator.cpp).
+  /// Edge–edge pairs (with `edge_edge`): two edges without a common vertex whose closest points
+  /// are inside both and that end closer than `thickness` along their common normal, on the side
+  /// they started on when they crossed during the step (the crossing inside both edges) or on
+  /// the current side otherwise, are moved back to `thickness` the same way, the weights those of
+  /// the closest points (1 − s, s, −(1 − t), −t), with the same impulse and friction.
+  ///
+  /// `candidates` (optional): when empty, filled with the candidate pairs of this call (boxes
+  /// over x0 and x1); when not empty, used instead of finding them again, as further sweeps of
+  /// the same pass (strain limiting between passes, simulator.cpp).
   SelfCollisionStats resolve(const Points& x0, Points& x1, Points& v1, double h,
                              const std::vector<Collider>& colliders = {},
-                             std::vector<std::pair<int, int>>* candidates = nullptr) const;
+                             SelfPairs* candidates = nullptr) const;
 
-  /// Position-only sweeps of the pass over the given (vertex, triangle) pairs: each pair closer
+  /// Position-only sweeps of the pass over the given pairs (both kinds): each pair closer
   /// than `thickness` on its side (taken from x0, as in `resolve`) is moved back to `thickness`
   /// with the pass's mass weighting, no impulse and no friction; vertices pushed into a collider
   /// are projected out (their inward normal velocity in v1 removed). At most `sweeps` Gauss–Seidel
@@ -103,20 +169,21 @@ class SelfCollider {
   /// limiter after the pass interleaves this with its edge sweeps (simulator.cpp,
   /// `limit_after_self`). `max_correction` is the largest single correction.
   SelfCollisionStats project(const Points& x0, Points& x1, Points& v1,
-                             const std::vector<Collider>& colliders,
-                             const std::vector<std::pair<int, int>>& pairs, int sweeps,
-                             std::vector<int>* moved = nullptr) const;
+                             const std::vector<Collider>& colliders, const SelfPairs& pairs,
+                             int sweeps, std::vector<int>* moved = nullptr) const;
 
   double thickness() const { return thickness_; }
+  /// The mesh's edges (2 × E, as `mesh::build_topology` lists them): the edge–edge pairs' indices.
+  const Eigen::Matrix2Xi& edges() const { return edges_; }
 
  private:
   // Sweeps of the pass over `pairs`; with h > 0 positions and velocities (`resolve`), with h = 0
   // positions only (`project`).
   SelfCollisionStats sweep(const Points& x0, Points& x1, Points& v1, double h,
-                           const std::vector<Collider>& colliders,
-                           const std::vector<std::pair<int, int>>& pairs, int sweeps,
-                           std::vector<int>* moved) const;
+                           const std::vector<Collider>& colliders, const SelfPairs& pairs,
+                           int sweeps, std::vector<int>* moved) const;
   Triangles F_;
+  Eigen::Matrix2Xi edges_;  // empty without edge_edge
   Eigen::VectorXd inv_mass_;
   double thickness_;
   double friction_;

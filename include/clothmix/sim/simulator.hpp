@@ -49,8 +49,9 @@ struct FrameStats {
                                      ///< (+inf without colliders)
   double kinetic_energy = 0;         ///< ½ Σ m v², J
   double seconds = 0;                ///< wall time of the frame
-  int self_collision_pairs = 0;      ///< vertex–triangle pairs the self-collision pass corrected,
-                                     ///< summed over the frame's steps (0 when it is off)
+  int self_collision_pairs = 0;      ///< pairs the self-collision pass corrected (vertex–triangle
+                                     ///< and edge–edge), summed over the frame's steps (0 when
+                                     ///< it is off)
   /// Smallest distance from a vertex to a non-incident triangle of the cloth at the frame's end,
   /// among pairs closer than 4 · solver.self_thickness, m (+inf when none is, or when
   /// self-collision is off).
