@@ -266,6 +266,21 @@ std::vector<std::pair<int, int>> edge_candidate_pairs(const Points& x0, const Po
   return pairs;
 }
 
+// The relative velocity change of a pair the pass corrects along nn by `push` (m) in a step h:
+// an inelastic normal impulse that stops the approach, then Coulomb friction (coefficient mu) on
+// the relative tangential velocity, its budget the normal change that stops the approach plus the
+// one implied by the correction.
+Vec3 pair_velocity_change(const Vec3& vrel, const Vec3& nn, double push, double h, double mu) {
+  const double vn = vrel.dot(nn);
+  const double dvn = std::max(-vn, 0.0) + push / h;
+  Vec3 dv = Vec3::Zero();
+  if (vn < 0) dv -= vn * nn;
+  const Vec3 vt = vrel - vn * nn;
+  const double lt = vt.norm();
+  if (lt > 0) dv -= std::min(1.0, mu * dvn / lt) * vt;
+  return dv;
+}
+
 // The p-th (0..1) quantile of the vertex displacements |x1 − x0|.
 double displacement_quantile(const Points& x0, const Points& x1, double p) {
   const Index n = x1.cols();
@@ -633,15 +648,7 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
       // Inelastic normal impulse, then Coulomb friction on the relative tangential part.
       const Vec3 vrel =
           v1.col(i) - (bary(0) * v1.col(k[0]) + bary(1) * v1.col(k[1]) + bary(2) * v1.col(k[2]));
-      const double vn = vrel.dot(nn);
-      // The normal velocity change that stops the approach plus the one implied by the correction.
-      const double dvn = std::max(-vn, 0.0) + (thick - gap) / h;
-      Vec3 dv = Vec3::Zero();
-      if (vn < 0) dv -= vn * nn;
-      const Vec3 vt = vrel - vn * nn;
-      const double lt = vt.norm();
-      if (lt > 0) dv -= std::min(1.0, friction_ * dvn / lt) * vt;
-      const Vec3 j = dv / denom;
+      const Vec3 j = pair_velocity_change(vrel, nn, thick - gap, h, friction_) / denom;
       v1.col(i) += wi * j;
       for (int a = 0; a < 3; ++a) v1.col(k[a]) -= bary(a) * w(k[a]) * j;
     }
@@ -743,14 +750,7 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
     if (velocity) {
       Vec3 vrel = Vec3::Zero();
       for (int a = 0; a < 4; ++a) vrel += wt[a] * v1.col(k[a]);
-      const double vn = vrel.dot(nn);
-      const double dvn = std::max(-vn, 0.0) + (thick - gap) / h;
-      Vec3 dv = Vec3::Zero();
-      if (vn < 0) dv -= vn * nn;
-      const Vec3 vt = vrel - vn * nn;
-      const double lt = vt.norm();
-      if (lt > 0) dv -= std::min(1.0, friction_ * dvn / lt) * vt;
-      const Vec3 j = dv / denom;
+      const Vec3 j = pair_velocity_change(vrel, nn, thick - gap, h, friction_) / denom;
       for (int a = 0; a < 4; ++a) v1.col(k[a]) += wt[a] * w(k[a]) * j;
     }
     if (!colliders.empty())
