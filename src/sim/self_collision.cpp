@@ -398,16 +398,32 @@ double min_self_distance(const Points& x, const Triangles& F, double radius) {
   return best;
 }
 
-std::vector<ProximityPair> proximity_pairs(const Points& x, const Points& v, double h,
-                                           const Triangles& F, double radius) {
+namespace {
+
+// What both kinds of proximity search start from: the positions at the end of a step h at the
+// start velocities, and cells about one edge long (`len`), or larger when most vertices move
+// further than that in the step. The cell size only sets how the hash buckets the boxes: the
+// pairs found, and their order, do not depend on it.
+struct ProximitySetUp {
+  Points x1;
+  double cell = 0;
+  bool ok() const { return cell > 0 && std::isfinite(cell); }
+};
+
+ProximitySetUp proximity_set_up(const Points& x, const Points& v, double h, double len,
+                                double radius) {
+  ProximitySetUp su;
+  su.x1 = x + h * v;
+  su.cell = std::max({len, 2 * radius, displacement_quantile(x, su.x1, 0.9) + radius});
+  return su;
+}
+
+std::vector<ProximityPair> vertex_triangle_proximity(const Points& x, const Points& v, double h,
+                                                     const ProximitySetUp& su, const Triangles& F,
+                                                     double radius) {
   std::vector<ProximityPair> out;
-  if (F.cols() == 0 || !(radius > 0) || !(h >= 0)) return out;
-  const Points x1 = x + h * v;
-  const double cell =
-      std::max({mean_edge_length(x, F), 2 * radius, displacement_quantile(x, x1, 0.9) + radius});
-  if (!(cell > 0) || !std::isfinite(cell)) return out;
   // Boxes inflated by radius / 2 each overlap exactly when they are within radius of each other.
-  for (const auto& [i, t] : candidate_pairs(x, x1, F, 0.5 * radius, cell)) {
+  for (const auto& [i, t] : candidate_pairs(x, su.x1, F, 0.5 * radius, su.cell)) {
     const int k0 = F(0, t), k1 = F(1, t), k2 = F(2, t);
     Vec3 bary;
     const double d = point_triangle_distance(x.col(i), x.col(k0), x.col(k1), x.col(k2), &bary);
@@ -422,18 +438,11 @@ std::vector<ProximityPair> proximity_pairs(const Points& x, const Points& v, dou
   return out;
 }
 
-std::vector<EdgeProximityPair> edge_proximity_pairs(const Points& x, const Points& v, double h,
-                                                    const Eigen::Matrix2Xi& E, double radius) {
+std::vector<EdgeProximityPair> edge_edge_proximity(const Points& x, const Points& v, double h,
+                                                   const ProximitySetUp& su,
+                                                   const Eigen::Matrix2Xi& E, double radius) {
   std::vector<EdgeProximityPair> out;
-  if (E.cols() == 0 || !(radius > 0) || !(h >= 0)) return out;
-  const Points x1 = x + h * v;
-  // Cells as `proximity_pairs` (the mean edge length from the edge list).
-  double len = 0;
-  for (Index e = 0; e < E.cols(); ++e) len += (x.col(E(1, e)) - x.col(E(0, e))).norm();
-  len /= static_cast<double>(E.cols());
-  const double cell = std::max({len, 2 * radius, displacement_quantile(x, x1, 0.9) + radius});
-  if (!(cell > 0) || !std::isfinite(cell)) return out;
-  for (const auto& [e, f] : edge_candidate_pairs(x, x1, E, 0.5 * radius, cell)) {
+  for (const auto& [e, f] : edge_candidate_pairs(x, su.x1, E, 0.5 * radius, su.cell)) {
     const int a0 = E(0, e), a1 = E(1, e), b0 = E(0, f), b1 = E(1, f);
     double s, t;
     const double d = segment_segment_distance(x.col(a0), x.col(a1), x.col(b0), x.col(b1), &s, &t);
@@ -444,6 +453,37 @@ std::vector<EdgeProximityPair> edge_proximity_pairs(const Points& x, const Point
     if (d >= radius && d - h * approach >= radius) continue;
     out.push_back({e, f, s, t});
   }
+  return out;
+}
+
+}  // namespace
+
+std::vector<ProximityPair> proximity_pairs(const Points& x, const Points& v, double h,
+                                           const Triangles& F, double radius) {
+  if (F.cols() == 0 || !(radius > 0) || !(h >= 0)) return {};
+  const ProximitySetUp su = proximity_set_up(x, v, h, mean_edge_length(x, F), radius);
+  return su.ok() ? vertex_triangle_proximity(x, v, h, su, F, radius) : std::vector<ProximityPair>();
+}
+
+std::vector<EdgeProximityPair> edge_proximity_pairs(const Points& x, const Points& v, double h,
+                                                    const Eigen::Matrix2Xi& E, double radius) {
+  if (E.cols() == 0 || !(radius > 0) || !(h >= 0)) return {};
+  // Cells as `proximity_pairs`, the mean edge length taken from the edge list.
+  double len = 0;
+  for (Index e = 0; e < E.cols(); ++e) len += (x.col(E(1, e)) - x.col(E(0, e))).norm();
+  len /= static_cast<double>(E.cols());
+  const ProximitySetUp su = proximity_set_up(x, v, h, len, radius);
+  return su.ok() ? edge_edge_proximity(x, v, h, su, E, radius) : std::vector<EdgeProximityPair>();
+}
+
+SelfProximity self_proximity(const Points& x, const Points& v, double h, const Triangles& F,
+                             const Eigen::Matrix2Xi& E, double radius) {
+  SelfProximity out;
+  if (F.cols() == 0 || !(radius > 0) || !(h >= 0)) return out;
+  const ProximitySetUp su = proximity_set_up(x, v, h, mean_edge_length(x, F), radius);
+  if (!su.ok()) return out;
+  out.vertex_triangle = vertex_triangle_proximity(x, v, h, su, F, radius);
+  if (E.cols() > 0) out.edge_edge = edge_edge_proximity(x, v, h, su, E, radius);
   return out;
 }
 

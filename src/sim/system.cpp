@@ -704,13 +704,14 @@ void ClothSystem::add_repulsion(const Points& x, const Points& v, double h, Eige
   constexpr double kStiffness = 64;  // κ
   const double thick = scene_.solver.self_thickness;
   const double radius = 2 * thick;
-  const auto pairs = proximity_pairs(x, v, h, scene_.mesh.F, radius);
   // Edge–edge pairs (`solver.self_edge_edge`): the same spring between the closest points of two
   // edges without a common vertex (`edge_repulsion`), its mass at the contact point
   // 1 / Σ w_a² / m_a with the closest points' weights w = (1 − s, s, −(1 − t), −t).
-  const auto edge_pairs = scene_.solver.self_edge_edge
-                              ? edge_proximity_pairs(x, v, h, topo_.edges, radius)
-                              : std::vector<EdgeProximityPair>();
+  const Eigen::Matrix2Xi no_edges;
+  const SelfProximity found = self_proximity(
+      x, v, h, scene_.mesh.F, scene_.solver.self_edge_edge ? topo_.edges : no_edges, radius);
+  const auto& pairs = found.vertex_triangle;
+  const auto& edge_pairs = found.edge_edge;
   if (pairs.empty() && edge_pairs.empty()) return;
   const auto inv_mass = [&](int i) {
     return pinned_[static_cast<std::size_t>(i)] >= 0 ? 0.0 : 1.0 / mass_(i);

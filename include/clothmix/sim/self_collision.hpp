@@ -78,6 +78,16 @@ struct EdgeProximityPair {
 std::vector<EdgeProximityPair> edge_proximity_pairs(const Points& x, const Points& v, double h,
                                                     const Eigen::Matrix2Xi& edges, double radius);
 
+/// Both kinds of pair at once, as `proximity_pairs` and (with a non-empty edge list E)
+/// `edge_proximity_pairs` give them, from one set-up: x + h v and the hash's cells are computed
+/// once (the solve's repulsion takes both on every step).
+struct SelfProximity {
+  std::vector<ProximityPair> vertex_triangle;
+  std::vector<EdgeProximityPair> edge_edge;
+};
+SelfProximity self_proximity(const Points& x, const Points& v, double h, const Triangles& F,
+                             const Eigen::Matrix2Xi& E, double radius);
+
 /// A damped penalty spring between a vertex p and the closest point q = Σ β_a x_a of a triangle,
 /// pushing them apart to `radius` along n = (p − q) / |p − q|: with w = (1, −β0, −β1, −β2) and
 /// the distance d, energy ½ k (radius − d)², force k (radius − d) w ⊗ n, and a dashpot
