@@ -107,7 +107,8 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                                       {"cg", c.cg},
                                       {"strain", c.strain},
                                       {"collider", c.collider},
-                                      {"self_collision", c.self_collision}})
+                                      {"self_collision", c.self_collision},
+                                      {"landing", c.landing}})
       if (count > 0) o[name] = count;
     return o;
   };

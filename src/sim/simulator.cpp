@@ -33,6 +33,7 @@ struct ClothSimulator::Impl {
   Eigen::VectorXd normal_force;      // contact force per vertex at the last step's end (N)
   Eigen::VectorXd accel;             // last Δv / h, warm start of the next CG
   std::optional<SelfCollider> self;  // with solver.self_collision
+  int landing_level = 0;             // the next frame's steps are 1 / 2^landing_level of its own
 
   explicit Impl(const Scene& s) : scene(s), system(s) {
     x = system.pinned_start_positions();
@@ -208,6 +209,21 @@ FrameStats ClothSimulator::step() {
   const int steps = s.scene.steps_per_frame;
   const int max_depth = s.scene.solver.max_halvings;
   const int frame_index = s.frame + 1;
+  // Landing sub-steps (solver.landing_levels; docs/simulation.md, "Landing sub-steps"): at a
+  // landing the linearised step turns the edges at the contact line and the swinging rest of the
+  // sheet as if they moved straight, so the solve leaves 10–20 % of the 64×64 drop's edges beyond
+  // the band and the limiter pulls them back only to its edge; a quarter of the step leaves about
+  // a tenth as many. A landing step at a level above landing_levels with more than
+  // landing_over_band of its edges beyond the band is redone in halves (a retry, cause "landing"),
+  // the next frame starts at the deepest level a landing step was taken at, and a frame whose
+  // landing steps all had less than a third of the threshold (about what the level above would
+  // have had) lets the next one start a level up.
+  const int landing_levels = s.scene.solver.landing_levels;
+  const double landing_over = s.scene.solver.landing_over_band;
+  constexpr double kLevelUp = 3;
+  bool landing_retried = false;
+  bool landing_hard = false;
+  int landing_depth = 0;
   // Recursive step halving: a rejected step is redone as two half steps.
   std::function<void(double, int)> advance = [&](double h, int depth) {
     const Points x0 = s.x, v0 = s.v;
@@ -220,11 +236,22 @@ FrameStats ClothSimulator::step() {
     // At the smallest step a converged, finite step is kept even with strain or contact slightly
     // over the limit (the check is a step-size criterion, not a failure).
     const bool floor_ok = depth >= max_depth && !fatal && r.cg_converged;
+    if (r.acceptable() && r.landing && depth < std::min(landing_levels, max_depth) &&
+        r.over_band > landing_over) {
+      r.problem =
+          fmt::format("{:.1f}% of the edges beyond the band at a landing", 100 * r.over_band);
+      r.kind = detail::StepProblem::Landing;
+      landing_retried = true;
+    }
     // A step the system already rejects is redone whatever the pass does (its result is
     // discarded): the pass runs only on a step that can be kept.
     const int self_pairs = r.acceptable() || floor_ok ? s.resolve_self(x0, r, h).pairs : 0;
     if (r.acceptable() || floor_ok) {
       if (r.acceptable()) s.accel = r.dv / h;
+      if (r.landing) {
+        landing_depth = std::max(landing_depth, depth);
+        if (kLevelUp * r.over_band >= landing_over) landing_hard = true;
+      }
       st.self_collision_pairs += self_pairs;
       s.take(r);
       s.t = t0 + h;
@@ -251,6 +278,9 @@ FrameStats ClothSimulator::step() {
       case detail::StepProblem::SelfCollision:
         ++st.retry_causes.self_collision;
         break;
+      case detail::StepProblem::Landing:
+        ++st.retry_causes.landing;
+        break;
       case detail::StepProblem::None:
         break;
     }
@@ -263,10 +293,16 @@ FrameStats ClothSimulator::step() {
   };
   // Sub-steps aim at absolute times so rounding never accumulates; s.t stays the time the last
   // accepted step evaluated pins and colliders at, so time() is the time of positions().
-  for (int k = 0; k < steps; ++k) {
-    const double t_target = (frame_index - 1) * frame_time + (k + 1) * frame_time / steps;
-    advance(t_target - s.t, 0);
+  const int level = std::min({s.landing_level, landing_levels, max_depth});
+  const int sub = steps << level;
+  for (int k = 0; k < sub; ++k) {
+    const double t_target = (frame_index - 1) * frame_time + (k + 1) * frame_time / sub;
+    advance(t_target - s.t, level);
   }
+  if (landing_retried)
+    s.landing_level = std::min(landing_levels, landing_depth);
+  else if (level > 0 && !landing_hard)
+    s.landing_level = level - 1;
   s.frame = frame_index;
   const FrameStats cur = current_stats();
   st.max_strain = cur.max_strain;

@@ -615,6 +615,9 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
           held[static_cast<std::size_t>(i)] = 1;
         }
       } else {
+        // (Self-collision runs keep this clamp on resting contacts too: a landing is a contact
+        // that carried no pressing force.)
+        if (!(carried && (*normal_force)(i) > 0)) out.landing = true;
         // A new contact (no normal force yet): Coulomb friction on the tangential velocity,
         // limited by μ · this step's normal impulse.
         const double dvmax = friction_of(i) * std::max(jn, 0.0) / mass_(i);
@@ -638,6 +641,17 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   // static friction holds this step move little (a free vertex moving them like itself slid them
   // past friction: the drape's creep over the sphere).
   if (scene_.material.strain_limit > 0) {
+    if (out.landing && scene_.solver.landing_levels > 0) {
+      // For the landing sub-steps (simulator.cpp): how much of the sheet the solve left beyond
+      // the band.
+      const double band = scene_.material.strain_limit;
+      Index over = 0;
+      for (Index e = 0; e < topo_.edges.cols(); ++e) {
+        const double l = (out.x.col(topo_.edges(0, e)) - out.x.col(topo_.edges(1, e))).norm();
+        if (std::abs(l - rest_lengths_(e)) > band * rest_lengths_(e)) ++over;
+      }
+      out.over_band = static_cast<double>(over) / static_cast<double>(topo_.edges.cols());
+    }
     const Points before = out.x;
     limit_strain(out.x, scene_.material.strain_limit, scene_.solver.strain_limit_sweeps, &held);
     for (Index i = 0; i < n_; ++i) {

@@ -171,6 +171,23 @@ TEST(Scene, LimiterHeldWeightKey) {
   EXPECT_EQ(e.where().key, "solver.limiter_held_weight");
 }
 
+TEST(Scene, LandingSubStepKeys) {
+  const Scene plain = parse_scene(kMinimal, "min.toml");
+  EXPECT_EQ(plain.solver.landing_levels, 0);
+  EXPECT_EQ(plain.solver.landing_over_band, 0.02);
+  const Scene set = parse_scene(
+      std::string(kMinimal) + "[solver]\nlanding_levels = 3\nlanding_over_band = 0.05\n",
+      "min.toml");
+  EXPECT_EQ(set.solver.landing_levels, 3);
+  EXPECT_EQ(set.solver.landing_over_band, 0.05);
+  EXPECT_EQ(parse_error(std::string(kMinimal) + "[solver]\nlanding_levels = 7\n").where().key,
+            "solver.landing_levels");
+  EXPECT_EQ(parse_error(std::string(kMinimal) + "[solver]\nlanding_over_band = -0.1\n").where().key,
+            "solver.landing_over_band");
+  EXPECT_EQ(load_scene(kScenes + "drop.toml").solver.landing_levels, 2);
+  EXPECT_EQ(load_scene(kScenes + "drape.toml").solver.landing_levels, 0);
+}
+
 TEST(Scene, StaticFrictionSpeedKey) {
   EXPECT_EQ(parse_scene(kMinimal, "min.toml").solver.static_friction_speed, 1e-3);
   EXPECT_EQ(

@@ -38,6 +38,32 @@ TEST(Scenes, DropSettlesAboveTheGround) {
   EXPECT_LT(hi.y(), 0.2);
 }
 
+TEST(Scenes, DropLandsInSubStepsWithinBlendersStrain) {
+  // The drop scene's landing sub-steps (solver.landing_levels = 2): the landing frames are
+  // stepped in halves or quarters and the strain they leave falls from the limiter's band to
+  // under Blender's 0.45 % (64×64, docs/simulation.md); once the sheet lies still, one step per
+  // frame again. Measured at 16×16 over 60 frames: p99 0.42 % (0.80 % without), quarter steps on
+  // 4 frames and halves on 10, one step per frame from frame 26. Off (0), no landing retry.
+  const Scene s = load_scene(kScenes + "drop.toml", SceneOverrides{.frames = 60});
+  ASSERT_EQ(s.solver.landing_levels, 2);
+  Scene off = s;
+  off.solver.landing_levels = 0;
+  const SimResult with = simulate(s);
+  const SimResult without = simulate(off);
+  EXPECT_LT(strain_of(s, with).p99, 0.005);
+  EXPECT_GT(strain_of(off, without).p99, 0.006);
+  int quartered = 0, landing_retries = 0;
+  for (const auto& f : with.frames) {
+    quartered += f.steps >= 4 ? 1 : 0;
+    landing_retries += f.retry_causes.landing;
+  }
+  EXPECT_GE(quartered, 3);
+  EXPECT_GE(landing_retries, 1);
+  for (std::size_t f = 50; f < with.frames.size(); ++f) EXPECT_EQ(with.frames[f].steps, 1) << f;
+  for (const auto& f : without.frames) EXPECT_EQ(f.retry_causes.landing, 0);
+  EXPECT_LT(with.frames.back().kinetic_energy, 1e-4);
+}
+
 TEST(Scenes, FlagKeepsFlutteringAtOneStepPerFrame) {
   for (const char* material : {"cotton", "silk"}) {
     SceneOverrides o;

@@ -151,6 +151,15 @@ struct SolverSettings {
   double limiter_held_weight = 0.2;  ///< the strain limiter moves a contact that static friction
                                      ///< holds this step with this fraction of its inverse mass
                                      ///< (0: never, 1: like a free vertex); see docs/simulation.md
+  /// Landing sub-steps: while the cloth lands (a vertex became a collider contact in the step)
+  /// and the solve left more than `landing_over_band` of the edges beyond material.strain_limit
+  /// before the strain limiter, the step is redone in halves, down to 2^landing_levels sub-steps;
+  /// the next frame starts at the level the landing needed and steps back up one level once the
+  /// worst landing step at it had under a third of that fraction (docs/simulation.md, "Landing
+  /// sub-steps"). 0: off. The shipped drop scene sets 2 (64×64: p99 edge strain 0.80 → 0.34 %
+  /// for 1.24× the CPU); the drape does not (its 16×16 sheet then no longer drapes like 32×32).
+  int landing_levels = 0;
+  double landing_over_band = 0.02;      ///< fraction of the edges, see landing_levels
   double static_friction_speed = 1e-3;  ///< collider friction in the solve is Coulomb's μ F_n
                                         ///< above this tangential speed (m/s) and viscous below
                                         ///< it: a load under μ F_n creeps at most this fast

@@ -27,6 +27,7 @@ struct RetryCauses {
   int strain = 0;    ///< an edge above material.max_strain (also after the self-collision pass)
   int collider = 0;  ///< a vertex deeper than max(2 · thickness, 1 cm) inside a collider
   int self_collision = 0;  ///< the self-collision pass moved a vertex back too far
+  int landing = 0;  ///< a landing step left too many edges beyond the band (solver.landing_levels)
 
   RetryCauses& operator+=(const RetryCauses& o) {
     unstable += o.unstable;
@@ -34,6 +35,7 @@ struct RetryCauses {
     strain += o.strain;
     collider += o.collider;
     self_collision += o.self_collision;
+    landing += o.landing;
     return *this;
   }
 };

@@ -20,7 +20,7 @@
 namespace clothmix::sim::detail {
 
 /// What made a step not acceptable (the first check that failed, in the order of the checks).
-enum class StepProblem { None, Unstable, Cg, Strain, Collider, SelfCollision };
+enum class StepProblem { None, Unstable, Cg, Strain, Collider, SelfCollision, Landing };
 
 struct StepOutcome {
   Points x, v;
@@ -34,6 +34,9 @@ struct StepOutcome {
   bool cg_converged = false;
   bool finite = true;
   bool too_fast = false;
+  bool landing = false;  // a vertex became a collider contact in this step
+  double over_band = 0;  // with landing and solver.landing_levels: the fraction of the edges
+                         // beyond material.strain_limit before the strain limiter
   StepProblem kind = StepProblem::None;  // the first check that failed
   std::string problem;                   // why, for messages (empty when acceptable)
   bool acceptable() const { return kind == StepProblem::None; }
