@@ -35,28 +35,34 @@ struct Box {
 // few metres across), the ids are bucketed per cell by a counting sort over the dense block;
 // otherwise they are stored as sorted (cell key, id) pairs, the keys wrapping around every 2^21
 // cells per axis (a wrapped collision only adds candidates, which the exact box test removes).
-// Either way the ids of a cell come in the order they were added: deterministic, no iteration
-// over a hash table.
+// Either way the ids of a cell come in the order of their boxes: deterministic, no iteration
+// over a hash table. Built in two passes over the boxes (the block and the counts, then the
+// ids), nothing stored per (cell, id) entry but the id; the arrays are kept per thread from one
+// hash to the next (at 128×128 fresh ones cost a page fault per 4 KiB on every build).
 class CellHash {
  public:
-  explicit CellHash(double cell) : inv_(1.0 / cell) {}
+  /// Cells of size cell(a) along axis a.
+  explicit CellHash(const Vec3& cell) : inv_(cell.cwiseInverse()), buf_(take_buffers()) {}
+  ~CellHash() { give_back(std::move(buf_)); }
+  CellHash(const CellHash&) = delete;
+  CellHash& operator=(const CellHash&) = delete;
 
-  void add(const Box& b, int id) {
-    const auto [lo, hi] = range(b);
-    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
-      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
-        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
-          cells_.push_back({{i, j, k}});
-          ids_.push_back(id);
-        }
-    for (std::size_t a = 0; a < 3; ++a) {
-      gmin_[a] = std::min(gmin_[a], lo[a]);
-      gmax_[a] = std::max(gmax_[a], hi[a]);
+  /// Stores the id k of every finite box boxes[k].
+  void build(const std::vector<Box>& boxes) {
+    std::size_t n = 0;
+    for (const Box& b : boxes) {
+      if (!b.finite()) continue;
+      const auto [lo, hi] = range(b);
+      std::size_t count = 1;
+      for (std::size_t a = 0; a < 3; ++a) {
+        gmin_[a] = std::min(gmin_[a], lo[a]);
+        gmax_[a] = std::max(gmax_[a], hi[a]);
+        count *= static_cast<std::size_t>(hi[a] - lo[a] + 1);
+      }
+      n += count;
     }
-  }
-  void finish() {
-    const std::size_t n = ids_.size();
     if (n == 0) return;
+    empty_ = false;
     std::int64_t total = 1;
     for (std::size_t a = 0; a < 3; ++a) {
       dim_[a] = gmax_[a] - gmin_[a] + 1;
@@ -65,40 +71,56 @@ class CellHash {
     }
     dense_ =
         total <= std::max<std::int64_t>(std::int64_t{1} << 20, 8 * static_cast<std::int64_t>(n));
+    std::vector<int>& start = buf_.start;
+    std::vector<int>& sorted = buf_.sorted;
+    sorted.resize(n);
     if (dense_) {
-      start_.assign(static_cast<std::size_t>(total) + 1, 0);
-      for (const auto& c : cells_) ++start_[static_cast<std::size_t>(dense(c)) + 1];
-      for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-      std::vector<int> fill(start_.begin(), start_.end() - 1);
-      sorted_.resize(n);
-      for (std::size_t e = 0; e < n; ++e)
-        sorted_[static_cast<std::size_t>(fill[static_cast<std::size_t>(dense(cells_[e]))]++)] =
-            ids_[e];
+      // start[c] counts the ids of cell c, then (prefix sums) ends there; the ids are placed from
+      // the last box back, each one before the cell's end, which leaves start[c] at its first.
+      start.assign(static_cast<std::size_t>(total) + 1, 0);
+      for (const Box& b : boxes)
+        if (b.finite()) for_cells(b, [&](std::size_t c) { ++start[c]; });
+      for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+      for (std::size_t k = boxes.size(); k-- > 0;)
+        if (boxes[k].finite())
+          for_cells(boxes[k], [&](std::size_t c) {
+            sorted[static_cast<std::size_t>(--start[c])] = static_cast<int>(k);
+          });
       return;
     }
-    std::vector<std::pair<std::int64_t, int>> entries(n);
-    for (std::size_t e = 0; e < n; ++e)
-      entries[e] = {key(cells_[e][0], cells_[e][1], cells_[e][2]), ids_[e]};
+    std::vector<std::pair<std::int64_t, int>> entries;
+    entries.reserve(n);
+    for (std::size_t k = 0; k < boxes.size(); ++k) {
+      if (!boxes[k].finite()) continue;
+      const auto [lo, hi] = range(boxes[k]);
+      for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+        for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+          for (std::int64_t l = lo[2]; l <= hi[2]; ++l)
+            entries.emplace_back(key(i, j, l), static_cast<int>(k));
+    }
     std::sort(entries.begin(), entries.end());
-    sorted_.resize(n);
+    start.clear();
+    keys_.clear();
     for (std::size_t e = 0; e < n; ++e) {
-      sorted_[e] = entries[e].second;
+      sorted[e] = entries[e].second;
       if (e == 0 || entries[e].first != entries[e - 1].first) {
         keys_.push_back(entries[e].first);
-        start_.push_back(static_cast<int>(e));
+        start.push_back(static_cast<int>(e));
       }
     }
-    start_.push_back(static_cast<int>(n));
+    start.push_back(static_cast<int>(n));
   }
 
   /// Calls f(id) for every id above `above` stored in a cell that b overlaps (ids may repeat):
-  /// the ids of a cell ascend when they were added in ascending order, so each cell is read from
-  /// its end down to the first id not above `above`.
+  /// the ids of a cell ascend, so each cell is read from its end down to the first id not above
+  /// `above`.
   template <class F>
   void visit_above(const Box& b, int above, F&& f) const {
+    const int* start = buf_.start.data();
+    const int* sorted = buf_.sorted.data();
     visit_cells(b, [&](std::size_t c) {
-      for (int e = start_[c + 1] - 1; e >= start_[c]; --e) {
-        const int id = sorted_[static_cast<std::size_t>(e)];
+      for (int e = start[c + 1] - 1; e >= start[c]; --e) {
+        const int id = sorted[e];
         if (id <= above) break;
         f(id);
       }
@@ -108,16 +130,47 @@ class CellHash {
   /// Calls f(id) for every id stored in a cell that b overlaps (ids may repeat).
   template <class F>
   void visit(const Box& b, F&& f) const {
+    const int* start = buf_.start.data();
+    const int* sorted = buf_.sorted.data();
     visit_cells(b, [&](std::size_t c) {
-      for (int e = start_[c]; e < start_[c + 1]; ++e) f(sorted_[static_cast<std::size_t>(e)]);
+      for (int e = start[c]; e < start[c + 1]; ++e) f(sorted[e]);
     });
   }
 
  private:
+  struct Buffers {
+    std::vector<int> start;   // ids of cell c: sorted[start[c] .. start[c + 1])
+    std::vector<int> sorted;  // ids grouped by cell
+  };
+  // Buffers of the hashes of this thread no longer in use (a stack: hashes may nest).
+  static std::vector<Buffers>& pool() {
+    thread_local std::vector<Buffers> p;
+    return p;
+  }
+  static Buffers take_buffers() {
+    std::vector<Buffers>& p = pool();
+    if (p.empty()) return {};
+    Buffers b = std::move(p.back());
+    p.pop_back();
+    return b;
+  }
+  static void give_back(Buffers&& b) { pool().push_back(std::move(b)); }
+
+  // Calls g(c) for every cell c of the dense block that b overlaps (b inside the block).
+  template <class G>
+  void for_cells(const Box& b, G&& g) const {
+    const auto [lo, hi] = range(b);
+    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+      for (std::int64_t j = lo[1]; j <= hi[1]; ++j) {
+        const auto row = static_cast<std::size_t>(dense({{i, j, lo[2]}}));
+        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) g(row + static_cast<std::size_t>(k - lo[2]));
+      }
+  }
+
   // Calls g(c) for every stored cell c that b overlaps.
   template <class G>
   void visit_cells(const Box& b, G&& g) const {
-    if (ids_.empty()) return;
+    if (empty_) return;
     auto [lo, hi] = range(b);
     if (dense_) {
       for (std::size_t a = 0; a < 3; ++a) {
@@ -145,8 +198,8 @@ class CellHash {
   std::pair<Cell, Cell> range(const Box& b) const {
     Cell lo, hi;
     for (int a = 0; a < 3; ++a) {
-      lo[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(std::floor(b.lo(a) * inv_));
-      hi[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(std::floor(b.hi(a) * inv_));
+      lo[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(std::floor(b.lo(a) * inv_(a)));
+      hi[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(std::floor(b.hi(a) * inv_(a)));
     }
     return {lo, hi};
   }
@@ -157,18 +210,16 @@ class CellHash {
   std::int64_t dense(const Cell& c) const {
     return ((c[0] - gmin_[0]) * dim_[1] + (c[1] - gmin_[1])) * dim_[2] + (c[2] - gmin_[2]);
   }
-  double inv_;
-  std::vector<Cell> cells_;  // cell of each added (cell, id) entry
-  std::vector<int> ids_;
+  Vec3 inv_;
+  Buffers buf_;
   Cell gmin_{{std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max(),
               std::numeric_limits<std::int64_t>::max()}};
   Cell gmax_{{std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::min(),
               std::numeric_limits<std::int64_t>::min()}};
   Cell dim_{{0, 0, 0}};
+  bool empty_ = true;
   bool dense_ = false;
-  std::vector<int> sorted_;         // ids grouped by cell
   std::vector<std::int64_t> keys_;  // sparse form: distinct keys, ascending
-  std::vector<int> start_;          // ids of cell c: sorted_[start_[c] .. start_[c + 1])
 };
 
 bool incident(const Triangles& F, Index t, Index i) {
@@ -183,10 +234,10 @@ double mean_edge_length(const Points& x, const Triangles& F) {
 }
 
 // The box of each column of S (a triangle or an edge: its vertices' indices) over its vertices at
-// x0 and x1, inflated by `margin`; the finite ones are added to `hash` (then finished).
+// x0 and x1, inflated by `margin`.
 template <typename Simplices>
-std::vector<Box> swept_boxes(const Points& x0, const Points& x1, const Simplices& S, double margin,
-                             CellHash& hash) {
+std::vector<Box> swept_boxes(const Points& x0, const Points& x1, const Simplices& S,
+                             double margin) {
   std::vector<Box> boxes(static_cast<std::size_t>(S.cols()));
   for (Index k = 0; k < S.cols(); ++k) {
     Box b;
@@ -196,9 +247,53 @@ std::vector<Box> swept_boxes(const Points& x0, const Points& x1, const Simplices
     }
     b.inflate(margin);
     boxes[static_cast<std::size_t>(k)] = b;
-    if (b.finite()) hash.add(b, static_cast<int>(k));
   }
-  hash.finish();
+  return boxes;
+}
+
+// Vertex–triangle pairs (vertex ascending, then triangle ascending) whose boxes vbox[i] and
+// tbox[t] overlap, and also vbox2[i] and tbox2[t] when given (hashed: tbox, in cells of size
+// cell(a) along axis a; only finite boxes count). Incident triangles are left out.
+std::vector<std::pair<int, int>> vertex_box_pairs(const std::vector<Box>& vbox,
+                                                  const std::vector<Box>& tbox,
+                                                  const std::vector<Box>* vbox2,
+                                                  const std::vector<Box>* tbox2, const Triangles& F,
+                                                  const Vec3& cell) {
+  CellHash hash(cell);
+  hash.build(tbox);
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> cand;
+  std::vector<int> seen(tbox.size(), -1);  // last vertex that looked at t
+  for (std::size_t ui = 0; ui < vbox.size(); ++ui) {
+    const Box& b = vbox[ui];
+    if (!b.finite() || (vbox2 && !(*vbox2)[ui].finite())) continue;
+    cand.clear();
+    const auto i = static_cast<Index>(ui);
+    const int vi = static_cast<int>(ui);
+    hash.visit(b, [&](int t) {
+      int& last = seen[static_cast<std::size_t>(t)];
+      if (last == vi) return;
+      last = vi;
+      const auto ut = static_cast<std::size_t>(t);
+      if (!incident(F, t, i) && b.overlaps(tbox[ut]) &&
+          (!vbox2 || ((*vbox2)[ui].overlaps((*tbox2)[ut]) && (*tbox2)[ut].finite())))
+        cand.push_back(t);
+    });
+    std::sort(cand.begin(), cand.end());
+    for (int t : cand) pairs.emplace_back(vi, t);
+  }
+  return pairs;
+}
+
+// The boxes of the vertices over x0 and x1, inflated by `margin`.
+std::vector<Box> vertex_swept_boxes(const Points& x0, const Points& x1, double margin) {
+  std::vector<Box> boxes(static_cast<std::size_t>(x1.cols()));
+  for (Index i = 0; i < x1.cols(); ++i) {
+    Box& b = boxes[static_cast<std::size_t>(i)];
+    b.add(x0.col(i));
+    b.add(x1.col(i));
+    b.inflate(margin);
+  }
   return boxes;
 }
 
@@ -206,51 +301,46 @@ std::vector<Box> swept_boxes(const Points& x0, const Points& x1, const Simplices
 // vertex's box over x0 and x1 and the triangle's over its vertices at x0 and x1, both inflated by
 // `margin`. Incident triangles are left out.
 std::vector<std::pair<int, int>> candidate_pairs(const Points& x0, const Points& x1,
-                                                 const Triangles& F, double margin, double cell) {
-  const Index n = x1.cols(), nt = F.cols();
-  CellHash hash(cell);
-  const std::vector<Box> tri_box = swept_boxes(x0, x1, F, margin, hash);
-  std::vector<std::pair<int, int>> pairs;
-  std::vector<int> cand;
-  std::vector<int> seen(static_cast<std::size_t>(nt), -1);  // last vertex that looked at t
-  for (Index i = 0; i < n; ++i) {
-    Box b;
-    b.add(x0.col(i));
-    b.add(x1.col(i));
-    b.inflate(margin);
-    if (!b.finite()) continue;
-    cand.clear();
-    const int vi = static_cast<int>(i);
-    hash.visit(b, [&](int t) {
-      int& last = seen[static_cast<std::size_t>(t)];
-      if (last == vi) return;
-      last = vi;
-      if (!incident(F, t, i) && b.overlaps(tri_box[static_cast<std::size_t>(t)])) cand.push_back(t);
-    });
-    std::sort(cand.begin(), cand.end());
-    for (int t : cand) pairs.emplace_back(static_cast<int>(i), t);
-  }
-  return pairs;
+                                                 const Triangles& F, double margin,
+                                                 const Vec3& cell) {
+  return vertex_box_pairs(vertex_swept_boxes(x0, x1, margin), swept_boxes(x0, x1, F, margin),
+                          nullptr, nullptr, F, cell);
+}
+
+// The 0.9 quantile of r (reordered).
+double quantile_90(std::vector<double>& r) {
+  if (r.empty()) return 0;
+  const auto k = static_cast<std::size_t>(0.9 * static_cast<double>(r.size() - 1));
+  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(k), r.end());
+  return r[k];
+}
+
+double total_extent(const std::vector<Box>& boxes) {
+  double sum = 0;
+  for (const Box& b : boxes)
+    if (b.finite()) sum += (b.hi - b.lo).sum();
+  return sum;
 }
 
 bool share_vertex(const Eigen::Matrix2Xi& E, Index e, Index f) {
   return E(0, e) == E(0, f) || E(0, e) == E(1, f) || E(1, e) == E(0, f) || E(1, e) == E(1, f);
 }
 
-// Edge–edge pairs (first edge ascending, then the second, first < second) whose boxes over their
-// vertices at x0 and x1, inflated by `margin`, overlap. Pairs with a common vertex are left out.
-std::vector<std::pair<int, int>> edge_candidate_pairs(const Points& x0, const Points& x1,
-                                                      const Eigen::Matrix2Xi& E, double margin,
-                                                      double cell) {
+// Edge–edge pairs (first edge ascending, then the second, first < second) whose boxes `box`
+// overlap, and also their boxes `also` when given (hashed: `box`, in cells of size cell(a) along
+// axis a; only finite boxes count). Pairs with a common vertex are left out.
+std::vector<std::pair<int, int>> edge_box_pairs(const std::vector<Box>& box,
+                                                const std::vector<Box>* also,
+                                                const Eigen::Matrix2Xi& E, const Vec3& cell) {
   const Index ne = E.cols();
   CellHash hash(cell);
-  const std::vector<Box> box = swept_boxes(x0, x1, E, margin, hash);
+  hash.build(box);
   std::vector<std::pair<int, int>> pairs;
   std::vector<int> cand;
   std::vector<int> seen(static_cast<std::size_t>(ne), -1);  // last edge that looked at f
   for (Index e = 0; e < ne; ++e) {
     const Box& b = box[static_cast<std::size_t>(e)];
-    if (!b.finite()) continue;
+    if (!b.finite() || (also && !(*also)[static_cast<std::size_t>(e)].finite())) continue;
     cand.clear();
     const int ei = static_cast<int>(e);
     // Edges were added in ascending order: only those above e are read.
@@ -258,12 +348,24 @@ std::vector<std::pair<int, int>> edge_candidate_pairs(const Points& x0, const Po
       int& last = seen[static_cast<std::size_t>(f)];
       if (last == ei) return;
       last = ei;
-      if (!share_vertex(E, e, f) && b.overlaps(box[static_cast<std::size_t>(f)])) cand.push_back(f);
+      const auto uf = static_cast<std::size_t>(f);
+      if (b.overlaps(box[uf]) && !share_vertex(E, e, f) &&
+          (!also ||
+           ((*also)[static_cast<std::size_t>(e)].overlaps((*also)[uf]) && (*also)[uf].finite())))
+        cand.push_back(f);
     });
     std::sort(cand.begin(), cand.end());
     for (int f : cand) pairs.emplace_back(ei, f);
   }
   return pairs;
+}
+
+// Edge–edge pairs (first edge ascending, then the second, first < second) whose boxes over their
+// vertices at x0 and x1, inflated by `margin`, overlap. Pairs with a common vertex are left out.
+std::vector<std::pair<int, int>> edge_candidate_pairs(const Points& x0, const Points& x1,
+                                                      const Eigen::Matrix2Xi& E, double margin,
+                                                      const Vec3& cell) {
+  return edge_box_pairs(swept_boxes(x0, x1, E, margin), nullptr, E, cell);
 }
 
 // The relative velocity change of a pair the pass corrects along nn by `push` (m) in a step h:
@@ -290,6 +392,27 @@ double displacement_quantile(const Points& x0, const Points& x1, double p) {
   const auto k = static_cast<std::size_t>(p * static_cast<double>(n - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return std::isfinite(v[k]) ? v[k] : 0.0;
+}
+
+// Cells for the swept boxes over x0 → x1: along each axis a, max(floor, q + pad), q the 0.9
+// quantile of the vertices' |x1 − x0| along a (0 when not finite). A box is about as long as its
+// step's motion along each axis: a sheet falling or sliding as one gets cells long along the
+// motion and short across it (as long in all three, the cells took in 3–4 times the boxes).
+Vec3 axis_cells(const Points& x0, const Points& x1, double floor, double pad) {
+  Vec3 cell;
+  const Index n = x1.cols();
+  std::vector<double> d(static_cast<std::size_t>(n));
+  for (int a = 0; a < 3; ++a) {
+    for (Index i = 0; i < n; ++i) d[static_cast<std::size_t>(i)] = std::abs(x1(a, i) - x0(a, i));
+    double q = 0;
+    if (n > 0) {
+      const auto k = static_cast<std::size_t>(0.9 * static_cast<double>(n - 1));
+      std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+      q = std::isfinite(d[k]) ? d[k] : 0.0;
+    }
+    cell(a) = std::max(floor, q + pad);
+  }
+  return cell;
 }
 
 }  // namespace
@@ -376,7 +499,7 @@ double min_edge_edge_distance(const Points& x, const Triangles& F, double radius
   const double cell = std::max(mean_edge_length(x, F), radius);
   if (!(cell > 0) || !std::isfinite(cell)) return best;
   const Eigen::Matrix2Xi E = mesh::build_topology(F, x.cols()).edges;
-  for (const auto& [e, f] : edge_candidate_pairs(x, x, E, 0.5 * radius, cell)) {
+  for (const auto& [e, f] : edge_candidate_pairs(x, x, E, 0.5 * radius, Vec3::Constant(cell))) {
     double s, t;
     const double d = segment_segment_distance(x.col(E(0, e)), x.col(E(1, e)), x.col(E(0, f)),
                                               x.col(E(1, f)), &s, &t);
@@ -390,7 +513,9 @@ double min_self_distance(const Points& x, const Triangles& F, double radius) {
   if (F.cols() == 0 || !(radius > 0)) return best;
   const double cell = std::max(mean_edge_length(x, F), radius);
   if (!(cell > 0) || !std::isfinite(cell)) return best;
-  for (const auto& [i, t] : candidate_pairs(x, x, F, radius, cell)) {
+  // Boxes inflated by radius / 2 each overlap whenever a pair is within radius (inflated by the
+  // whole radius, as before, they gave the distance to pairs up to 2 · radius apart for nothing).
+  for (const auto& [i, t] : candidate_pairs(x, x, F, 0.5 * radius, Vec3::Constant(cell))) {
     const double d =
         point_triangle_distance(x.col(i), x.col(F(0, t)), x.col(F(1, t)), x.col(F(2, t)));
     if (d < radius) best = std::min(best, d);
@@ -406,7 +531,9 @@ namespace {
 // pairs found, and their order, do not depend on it.
 struct ProximitySetUp {
   Points x1;
+  double len = 0;
   double cell = 0;
+  Vec3 cells = Vec3::Zero();  // the swept boxes' cells, per axis (`axis_cells`)
   bool ok() const { return cell > 0 && std::isfinite(cell); }
 };
 
@@ -414,7 +541,9 @@ ProximitySetUp proximity_set_up(const Points& x, const Points& v, double h, doub
                                 double radius) {
   ProximitySetUp su;
   su.x1 = x + h * v;
+  su.len = len;
   su.cell = std::max({len, 2 * radius, displacement_quantile(x, su.x1, 0.9) + radius});
+  su.cells = axis_cells(x, su.x1, std::max(len, 2 * radius), radius);
   return su;
 }
 
@@ -423,7 +552,46 @@ std::vector<ProximityPair> vertex_triangle_proximity(const Points& x, const Poin
                                                      double radius) {
   std::vector<ProximityPair> out;
   // Boxes inflated by radius / 2 each overlap exactly when they are within radius of each other.
-  for (const auto& [i, t] : candidate_pairs(x, su.x1, F, 0.5 * radius, su.cell)) {
+  // The candidates (swept boxes overlapping) are found through boxes that leave the common motion
+  // out, as for edge–edge pairs (`edge_edge_proximity`): about x, inflated by radius / 2 +
+  // h · max |v − c|, c the mean velocity, which overlap for every pair the test below keeps
+  // (d < radius + h · |Δv|).
+  const std::vector<Box> vswept = vertex_swept_boxes(x, su.x1, 0.5 * radius);
+  const std::vector<Box> tswept = swept_boxes(x, su.x1, F, 0.5 * radius);
+  const Vec3 c = v.cols() > 0 ? Vec3(v.rowwise().mean()) : Vec3::Zero();
+  std::vector<std::pair<int, int>> cand;
+  if (!c.allFinite()) {
+    cand = vertex_box_pairs(vswept, tswept, nullptr, nullptr, F, su.cells);
+  } else {
+    const Index n = x.cols(), nt = F.cols();
+    std::vector<double> reach(static_cast<std::size_t>(n));
+    std::vector<Box> vrel(static_cast<std::size_t>(n)), trel(static_cast<std::size_t>(nt));
+    for (Index i = 0; i < n; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const double a = h * (v.col(i) - c).norm();
+      reach[ui] = std::isfinite(a) ? a : 0.0;
+      vrel[ui].add(x.col(i));
+      vrel[ui].inflate((0.5 * radius + a) * (1 + 1e-9));
+    }
+    for (Index t = 0; t < nt; ++t) {
+      const auto ut = static_cast<std::size_t>(t);
+      double a = 0;
+      for (Index k = 0; k < 3; ++k) {
+        trel[ut].add(x.col(F(k, t)));
+        a = std::max(a, h * (v.col(F(k, t)) - c).norm());
+      }
+      if (!std::isfinite(a)) a = std::numeric_limits<double>::infinity();
+      trel[ut].inflate((0.5 * radius + a) * (1 + 1e-9));
+    }
+    if (total_extent(vrel) + total_extent(trel) < total_extent(vswept) + total_extent(tswept)) {
+      const double cell = std::max({su.len, 2 * radius, 2 * quantile_90(reach) + radius});
+      cand = vertex_box_pairs(vrel, trel, &vswept, &tswept, F,
+                              std::isfinite(cell) ? Vec3::Constant(cell) : su.cells);
+    } else {
+      cand = vertex_box_pairs(vswept, tswept, &vrel, &trel, F, su.cells);
+    }
+  }
+  for (const auto& [i, t] : cand) {
     const int k0 = F(0, t), k1 = F(1, t), k2 = F(2, t);
     Vec3 bary;
     const double d = point_triangle_distance(x.col(i), x.col(k0), x.col(k1), x.col(k2), &bary);
@@ -442,7 +610,62 @@ std::vector<EdgeProximityPair> edge_edge_proximity(const Points& x, const Points
                                                    const ProximitySetUp& su,
                                                    const Eigen::Matrix2Xi& E, double radius) {
   std::vector<EdgeProximityPair> out;
-  for (const auto& [e, f] : edge_candidate_pairs(x, su.x1, E, 0.5 * radius, su.cell)) {
+  // Per edge, the box of its two vertices' positions and that of their velocities: a pair whose
+  // boxes are further apart than radius + h · (a bound on the relative speed) is left out before
+  // its distance is taken. Both tests below hold for it: the distance is at least the boxes' gap
+  // g, the approach at most the relative speed's bound, so d − h · approach ≥ g − h · |Δv| ≥
+  // radius (with a relative margin of 1e-9 over rounding). Most candidates of a falling or
+  // sliding sheet are such pairs (swept boxes: the common motion brings them in): 95 % of the
+  // swept-box candidates at 128×128.
+  const Index ne = E.cols();
+  std::vector<Box> xbox(static_cast<std::size_t>(ne)), vbox(static_cast<std::size_t>(ne));
+  for (Index k = 0; k < ne; ++k) {
+    Box& bx = xbox[static_cast<std::size_t>(k)];
+    Box& bv = vbox[static_cast<std::size_t>(k)];
+    for (Index a = 0; a < 2; ++a) {
+      bx.add(x.col(E(a, k)));
+      bv.add(v.col(E(a, k)));
+    }
+  }
+  // The candidates are the pairs whose swept boxes (over x and x1, inflated by radius / 2)
+  // overlap, as ever, but found through boxes that leave the common motion out: about x, inflated
+  // by radius / 2 + h · max |v − c| over the edge's vertices, c the mean velocity. A pair within
+  // the test below (d < radius + h · |Δv|, |Δv| ≤ the two edges' bounds added) has these boxes
+  // overlapping, so no pair is lost; of the two box sets, the one with the smaller total extent is
+  // hashed, the other tested pair by pair. A sheet falling or sliding as one has swept boxes as
+  // long as its step's motion: 24 candidates an edge at 128×128 where about 1 in 20 is within
+  // the radius.
+  const std::vector<Box> swept = swept_boxes(x, su.x1, E, 0.5 * radius);
+  const Vec3 c = v.cols() > 0 ? Vec3(v.rowwise().mean()) : Vec3::Zero();
+  std::vector<std::pair<int, int>> cand;
+  if (!c.allFinite()) {
+    cand = edge_box_pairs(swept, nullptr, E, su.cells);
+  } else {
+    std::vector<Box> rel(static_cast<std::size_t>(ne));
+    std::vector<double> reach(static_cast<std::size_t>(ne));
+    for (Index k = 0; k < ne; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      const double a = h * std::max((v.col(E(0, k)) - c).norm(), (v.col(E(1, k)) - c).norm());
+      reach[uk] = std::isfinite(a) ? a : 0.0;
+      rel[uk] = xbox[uk];
+      rel[uk].inflate((0.5 * radius + a) * (1 + 1e-9));
+    }
+    if (total_extent(rel) < total_extent(swept)) {
+      const double cell = std::max({su.len, 2 * radius, 2 * quantile_90(reach) + radius});
+      cand = edge_box_pairs(rel, &swept, E, std::isfinite(cell) ? Vec3::Constant(cell) : su.cells);
+    } else {
+      cand = edge_box_pairs(swept, &rel, E, su.cells);
+    }
+  }
+  const double cut = radius * (1 + 1e-9);
+  for (const auto& [e, f] : cand) {
+    const Box &xe = xbox[static_cast<std::size_t>(e)], &xf = xbox[static_cast<std::size_t>(f)];
+    const Box &ve = vbox[static_cast<std::size_t>(e)], &vf = vbox[static_cast<std::size_t>(f)];
+    const double gap = (xe.lo - xf.hi).cwiseMax(xf.lo - xe.hi).cwiseMax(0.0).norm();
+    if (gap > cut) {
+      const double speed = (ve.hi - vf.lo).cwiseAbs().cwiseMax((vf.hi - ve.lo).cwiseAbs()).norm();
+      if (gap - h * speed > cut) continue;
+    }
     const int a0 = E(0, e), a1 = E(1, e), b0 = E(0, f), b1 = E(1, f);
     double s, t;
     const double d = segment_segment_distance(x.col(a0), x.col(a1), x.col(b0), x.col(b1), &s, &t);
@@ -559,13 +782,13 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
   const double thick = thickness_;
   SelfPairs own;
   if (!candidates || candidates->empty()) {
-    // Cells about one edge long, or larger when most vertices move further than that in the
-    // step.
-    const double cell = std::max(
-        {mean_edge_length(x1, F_), 4 * thick, displacement_quantile(x0, x1, 0.9) + 2 * thick});
-    if (!std::isfinite(cell)) return st;
-    own.vertex_triangle = candidate_pairs(x0, x1, F_, thick, cell);
-    if (edges_.cols() > 0) own.edge_edge = edge_candidate_pairs(x0, x1, edges_, thick, cell);
+    // Cells about one edge long, or longer along an axis when most vertices move further than
+    // that along it in the step (`axis_cells`). A mean edge length not finite: nothing.
+    const double len = mean_edge_length(x1, F_);
+    if (!std::isfinite(len)) return st;
+    const Vec3 cells = axis_cells(x0, x1, std::max(len, 4 * thick), 2 * thick);
+    own.vertex_triangle = candidate_pairs(x0, x1, F_, thick, cells);
+    if (edges_.cols() > 0) own.edge_edge = edge_candidate_pairs(x0, x1, edges_, thick, cells);
     if (candidates) *candidates = std::move(own);
   }
   const SelfPairs& pairs = candidates ? *candidates : own;

@@ -123,18 +123,33 @@ struct ClothSimulator::Impl {
       return st.max_correction > kPairSlack * thick;
     };
     const Triangles& F = scene.mesh.F;
+    // The distance of a pair is at least the gap between the boxes of its two sides' vertices:
+    // a pair whose gap is beyond the reach (with a relative margin of 1e-9 over rounding) is not
+    // close, and its distance is not taken (most of the pass's candidates at 128×128).
+    const double reach = kReach * thick;
+    const double cut = reach * (1 + 1e-9);
+    const auto gap_beyond = [&](const Vec3& lo_a, const Vec3& hi_a, const Vec3& lo_b,
+                                const Vec3& hi_b) {
+      return (lo_a - hi_b).cwiseMax(lo_b - hi_a).cwiseMax(0.0).norm() > cut;
+    };
     for (int round = 0; round < rounds; ++round) {
       if (system.max_strain(r.x) <= scene.material.max_strain) break;
       close.clear();
-      for (const auto& [vi, tri] : candidates.vertex_triangle)
-        if (point_triangle_distance(r.x.col(vi), r.x.col(F(0, tri)), r.x.col(F(1, tri)),
-                                    r.x.col(F(2, tri))) < kReach * thick)
+      for (const auto& [vi, tri] : candidates.vertex_triangle) {
+        const Vec3 p = r.x.col(vi), a = r.x.col(F(0, tri)), b = r.x.col(F(1, tri)),
+                   c = r.x.col(F(2, tri));
+        if (gap_beyond(p, p, a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c))) continue;
+        if (point_triangle_distance(p, a, b, c) < reach)
           close.vertex_triangle.emplace_back(vi, tri);
+      }
       const Eigen::Matrix2Xi& E = self->edges();
-      for (const auto& [e, f] : candidates.edge_edge)
-        if (segment_segment_distance(r.x.col(E(0, e)), r.x.col(E(1, e)), r.x.col(E(0, f)),
-                                     r.x.col(E(1, f))) < kReach * thick)
-          close.edge_edge.emplace_back(e, f);
+      for (const auto& [e, f] : candidates.edge_edge) {
+        const Vec3 a0 = r.x.col(E(0, e)), a1 = r.x.col(E(1, e)), b0 = r.x.col(E(0, f)),
+                   b1 = r.x.col(E(1, f));
+        if (gap_beyond(a0.cwiseMin(a1), a0.cwiseMax(a1), b0.cwiseMin(b1), b0.cwiseMax(b1)))
+          continue;
+        if (segment_segment_distance(a0, a1, b0, b1) < reach) close.edge_edge.emplace_back(e, f);
+      }
       system.limit_strain(r.x, band, scene.solver.strain_limit_sweeps, &pushed,
                           close.empty() ? nullptr : &couple);
       // Should the two not meet within the sweeps (the last move the pairs' projection, an edge

@@ -9,6 +9,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "clothmix/core/rng.hpp"
 #include "clothmix/mesh/grid.hpp"
 #include "clothmix/mesh/measures.hpp"
 #include "clothmix/mesh/topology.hpp"
@@ -614,6 +615,141 @@ TEST(SelfCollision, EdgeProximityPairsFindCrossingEdges) {
   CrossedEdges end(0.006);
   for (int i = 3; i < 6; ++i) end.x0(2, i) += 1.5;
   EXPECT_TRUE(edge_proximity_pairs(end.x0, Points::Zero(3, 6), 1.0 / 24, topo.edges, 0.01).empty());
+}
+
+// Two 10 × 10 sheets (1 cm edges) 8 mm apart, the upper one turned by 30° so that their edges
+// cross, positions jittered by 2 mm, and velocities: `common` plus a random part of `spread` per
+// component (seeded).
+struct TwoSheets {
+  Points x, v;
+  Triangles F;
+  Eigen::Matrix2Xi E;
+  TwoSheets(const Vec3& common, double spread, std::uint64_t seed) {
+    mesh::GridOptions g;
+    g.nx = g.ny = 10;
+    g.width = g.height = 0.09;
+    g.origin = Vec3(-0.045, 0, -0.045);
+    const mesh::TriMesh a = mesh::make_grid(g), b = mesh::make_grid(g);
+    const Index na = a.vertex_count();
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.52, Vec3::UnitY()).toRotationMatrix();
+    x.resize(3, 2 * na);
+    x << a.V, (turn * b.V).colwise() + Vec3(0, 0.008, 0);
+    F.resize(3, 2 * a.F.cols());
+    F << a.F, (b.F.array() + static_cast<int>(na)).matrix();
+    Rng rng(seed);
+    v.resize(3, x.cols());
+    for (Index i = 0; i < x.cols(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        x(k, i) += rng.uniform(-0.002, 0.002);
+        v(k, i) = common(k) + rng.uniform(-spread, spread);
+      }
+    }
+    E = mesh::build_topology(F, x.cols()).edges;
+  }
+};
+
+// The documented definition, pair by pair over all pairs: swept boxes (x → x + h v, inflated by
+// radius / 2) overlapping, then closer than radius or approaching to within it in the step.
+struct SweptBox {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = -lo;
+  void add(const Vec3& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  bool overlaps(const SweptBox& o) const {
+    return (lo.array() <= o.hi.array()).all() && (o.lo.array() <= hi.array()).all();
+  }
+};
+SweptBox swept_box(const Points& x, const Points& x1, std::initializer_list<int> ids, double r) {
+  SweptBox b;
+  for (int i : ids) {
+    b.add(x.col(i));
+    b.add(x1.col(i));
+  }
+  b.lo.array() -= r;
+  b.hi.array() += r;
+  return b;
+}
+
+TEST(SelfCollision, ProximityPairsMatchTheirDefinitionPairByPair) {
+  const double h = 1.0 / 24, radius = 0.01;
+  // Moving as one (the candidates' boxes leave the common motion out) and moving apart.
+  for (const auto& [common, spread] :
+       {std::pair{Vec3(0.3, -1.0, 0.2), 0.15}, std::pair{Vec3::Zero().eval(), 0.3}}) {
+    const TwoSheets ts(common, spread, 7);
+    const Points x1 = ts.x + h * ts.v;
+    const auto kept = [&](double d, const Vec3& n, const Vec3& vrel) {
+      return !(d >= radius && d - h * (-vrel.dot(n)) >= radius);
+    };
+    std::vector<ProximityPair> vt;
+    int approaching = 0;  // kept pairs beyond the radius
+    for (int i = 0; i < ts.x.cols(); ++i) {
+      const SweptBox bi = swept_box(ts.x, x1, {i}, 0.5 * radius);
+      for (int t = 0; t < ts.F.cols(); ++t) {
+        const int k0 = ts.F(0, t), k1 = ts.F(1, t), k2 = ts.F(2, t);
+        if (i == k0 || i == k1 || i == k2) continue;
+        if (!bi.overlaps(swept_box(ts.x, x1, {k0, k1, k2}, 0.5 * radius))) continue;
+        Vec3 w;
+        const double d =
+            point_triangle_distance(ts.x.col(i), ts.x.col(k0), ts.x.col(k1), ts.x.col(k2), &w);
+        if (!(d > 0)) continue;
+        const Vec3 n =
+            (ts.x.col(i) - (w(0) * ts.x.col(k0) + w(1) * ts.x.col(k1) + w(2) * ts.x.col(k2))) / d;
+        const Vec3 vrel =
+            ts.v.col(i) - (w(0) * ts.v.col(k0) + w(1) * ts.v.col(k1) + w(2) * ts.v.col(k2));
+        if (!kept(d, n, vrel)) continue;
+        vt.push_back({i, t, w});
+        approaching += d >= radius;
+      }
+    }
+    std::vector<EdgeProximityPair> ee;
+    int ee_approaching = 0;
+    for (int e = 0; e < ts.E.cols(); ++e)
+      for (int f = e + 1; f < ts.E.cols(); ++f) {
+        const int a0 = ts.E(0, e), a1 = ts.E(1, e), b0 = ts.E(0, f), b1 = ts.E(1, f);
+        if (a0 == b0 || a0 == b1 || a1 == b0 || a1 == b1) continue;
+        if (!swept_box(ts.x, x1, {a0, a1}, 0.5 * radius)
+                 .overlaps(swept_box(ts.x, x1, {b0, b1}, 0.5 * radius)))
+          continue;
+        double s, t;
+        const double d = segment_segment_distance(ts.x.col(a0), ts.x.col(a1), ts.x.col(b0),
+                                                  ts.x.col(b1), &s, &t);
+        if (!(d > 0) || !interior_edge_contact(s, t)) continue;
+        const Vec3 n = ((1 - s) * ts.x.col(a0) + s * ts.x.col(a1) - (1 - t) * ts.x.col(b0) -
+                        t * ts.x.col(b1)) /
+                       d;
+        const Vec3 vrel =
+            (1 - s) * ts.v.col(a0) + s * ts.v.col(a1) - (1 - t) * ts.v.col(b0) - t * ts.v.col(b1);
+        if (!kept(d, n, vrel)) continue;
+        ee.push_back({e, f, s, t});
+        ee_approaching += d >= radius;
+      }
+    // The set-up has pairs of both kinds found only by their approach.
+    EXPECT_GT(approaching, 10);
+    EXPECT_GT(ee_approaching, 10);
+    const SelfProximity both = self_proximity(ts.x, ts.v, h, ts.F, ts.E, radius);
+    const std::vector<ProximityPair> vt_alone = proximity_pairs(ts.x, ts.v, h, ts.F, radius);
+    const std::vector<EdgeProximityPair> ee_alone =
+        edge_proximity_pairs(ts.x, ts.v, h, ts.E, radius);
+    for (const auto* got : {&both.vertex_triangle, &vt_alone}) {
+      ASSERT_EQ(got->size(), vt.size());
+      for (std::size_t k = 0; k < vt.size(); ++k) {
+        EXPECT_EQ((*got)[k].vertex, vt[k].vertex);
+        EXPECT_EQ((*got)[k].triangle, vt[k].triangle);
+        EXPECT_EQ((*got)[k].bary, vt[k].bary);
+      }
+    }
+    for (const auto* got : {&both.edge_edge, &ee_alone}) {
+      ASSERT_EQ(got->size(), ee.size());
+      for (std::size_t k = 0; k < ee.size(); ++k) {
+        EXPECT_EQ((*got)[k].edge_a, ee[k].edge_a);
+        EXPECT_EQ((*got)[k].edge_b, ee[k].edge_b);
+        EXPECT_EQ((*got)[k].s, ee[k].s);
+        EXPECT_EQ((*got)[k].t, ee[k].t);
+      }
+    }
+  }
 }
 
 // Two narrow strips crossing at right angles, one quad wide: strip A (8 × 2 vertices, 1.2 m along
