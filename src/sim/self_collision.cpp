@@ -307,14 +307,6 @@ std::vector<std::pair<int, int>> candidate_pairs(const Points& x0, const Points&
                           nullptr, nullptr, F, cell);
 }
 
-// The 0.9 quantile of r (reordered).
-double quantile_90(std::vector<double>& r) {
-  if (r.empty()) return 0;
-  const auto k = static_cast<std::size_t>(0.9 * static_cast<double>(r.size() - 1));
-  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(k), r.end());
-  return r[k];
-}
-
 double total_extent(const std::vector<Box>& boxes) {
   double sum = 0;
   for (const Box& b : boxes)
@@ -383,15 +375,19 @@ Vec3 pair_velocity_change(const Vec3& vrel, const Vec3& nn, double push, double 
   return dv;
 }
 
-// The p-th (0..1) quantile of the vertex displacements |x1 − x0|.
-double displacement_quantile(const Points& x0, const Points& x1, double p) {
-  const Index n = x1.cols();
-  if (n == 0) return 0;
-  Eigen::VectorXd d = (x1 - x0).colwise().norm().transpose();
-  std::vector<double> v(d.data(), d.data() + n);
-  const auto k = static_cast<std::size_t>(p * static_cast<double>(n - 1));
+// The p-th (0..1) quantile of v (reordered); 0 when v is empty or the quantile is not finite.
+double quantile(std::vector<double>& v, double p) {
+  if (v.empty()) return 0;
+  const auto k = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return std::isfinite(v[k]) ? v[k] : 0.0;
+}
+
+// The p-th (0..1) quantile of the vertex displacements |x1 − x0|.
+double displacement_quantile(const Points& x0, const Points& x1, double p) {
+  const Eigen::VectorXd d = (x1 - x0).colwise().norm().transpose();
+  std::vector<double> v(d.data(), d.data() + d.size());
+  return quantile(v, p);
 }
 
 // Cells for the swept boxes over x0 → x1: along each axis a, max(floor, q + pad), q the 0.9
@@ -404,13 +400,7 @@ Vec3 axis_cells(const Points& x0, const Points& x1, double floor, double pad) {
   std::vector<double> d(static_cast<std::size_t>(n));
   for (int a = 0; a < 3; ++a) {
     for (Index i = 0; i < n; ++i) d[static_cast<std::size_t>(i)] = std::abs(x1(a, i) - x0(a, i));
-    double q = 0;
-    if (n > 0) {
-      const auto k = static_cast<std::size_t>(0.9 * static_cast<double>(n - 1));
-      std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
-      q = std::isfinite(d[k]) ? d[k] : 0.0;
-    }
-    cell(a) = std::max(floor, q + pad);
+    cell(a) = std::max(floor, quantile(d, 0.9) + pad);
   }
   return cell;
 }
@@ -584,7 +574,7 @@ std::vector<ProximityPair> vertex_triangle_proximity(const Points& x, const Poin
       trel[ut].inflate((0.5 * radius + a) * (1 + 1e-9));
     }
     if (total_extent(vrel) + total_extent(trel) < total_extent(vswept) + total_extent(tswept)) {
-      const double cell = std::max({su.len, 2 * radius, 2 * quantile_90(reach) + radius});
+      const double cell = std::max({su.len, 2 * radius, 2 * quantile(reach, 0.9) + radius});
       cand = vertex_box_pairs(vrel, trel, &vswept, &tswept, F,
                               std::isfinite(cell) ? Vec3::Constant(cell) : su.cells);
     } else {
@@ -651,7 +641,7 @@ std::vector<EdgeProximityPair> edge_edge_proximity(const Points& x, const Points
       rel[uk].inflate((0.5 * radius + a) * (1 + 1e-9));
     }
     if (total_extent(rel) < total_extent(swept)) {
-      const double cell = std::max({su.len, 2 * radius, 2 * quantile_90(reach) + radius});
+      const double cell = std::max({su.len, 2 * radius, 2 * quantile(reach, 0.9) + radius});
       cand = edge_box_pairs(rel, &swept, E, std::isfinite(cell) ? Vec3::Constant(cell) : su.cells);
     } else {
       cand = edge_box_pairs(swept, &rel, E, su.cells);
@@ -1030,39 +1020,37 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
   std::vector<std::int64_t> moved_at(static_cast<std::size_t>(x1.cols()), 0);
   std::vector<std::int64_t> looked_at(vt_pairs.size(), 0), looked_at_ee(ee_pairs.size(), 0);
   std::int64_t stamp = 0;
+  // Looks at a pair of vertices m in sweep s: again only when one of them moved since its last
+  // look (`looked`); true when `fix` corrected it.
+  const auto look = [&](int s, const std::array<std::size_t, 4>& m, std::int64_t& looked,
+                        auto&& fix) {
+    if (s > 0 &&
+        std::max({moved_at[m[0]], moved_at[m[1]], moved_at[m[2]], moved_at[m[3]]}) <= looked)
+      return false;
+    looked = stamp;
+    if (!fix()) return false;
+    ++stamp;
+    for (const std::size_t mk : m) moved_at[mk] = stamp;
+    return true;
+  };
+  const auto u = [](int i) { return static_cast<std::size_t>(i); };
   for (int s = 0; s < sweeps; ++s) {
     int count = 0;
     for (std::size_t p = 0; p < vt_pairs.size(); ++p) {
       const int i = vt_pairs[p].first, t = vt_pairs[p].second;
-      const auto mi = static_cast<std::size_t>(i);
-      const auto m0 = static_cast<std::size_t>(F_(0, t)), m1 = static_cast<std::size_t>(F_(1, t)),
-                 m2 = static_cast<std::size_t>(F_(2, t));
-      if (s > 0 &&
-          std::max({moved_at[mi], moved_at[m0], moved_at[m1], moved_at[m2]}) <= looked_at[p])
-        continue;
-      looked_at[p] = stamp;
-      if (correct(i, t)) {
+      if (look(s, {u(i), u(F_(0, t)), u(F_(1, t)), u(F_(2, t))}, looked_at[p],
+               [&] { return correct(i, t); })) {
         ++count;
         hit[p] = 1;
-        ++stamp;
-        moved_at[mi] = moved_at[m0] = moved_at[m1] = moved_at[m2] = stamp;
       }
     }
     // Edge–edge pairs after the vertex–triangle ones, in the same sweep.
     for (std::size_t p = 0; p < ee_pairs.size(); ++p) {
       const int e = ee_pairs[p].first, f = ee_pairs[p].second;
-      const std::size_t m[4] = {
-          static_cast<std::size_t>(edges_(0, e)), static_cast<std::size_t>(edges_(1, e)),
-          static_cast<std::size_t>(edges_(0, f)), static_cast<std::size_t>(edges_(1, f))};
-      if (s > 0 && std::max({moved_at[m[0]], moved_at[m[1]], moved_at[m[2]], moved_at[m[3]]}) <=
-                       looked_at_ee[p])
-        continue;
-      looked_at_ee[p] = stamp;
-      if (correct_edges(e, f)) {
+      if (look(s, {u(edges_(0, e)), u(edges_(1, e)), u(edges_(0, f)), u(edges_(1, f))},
+               looked_at_ee[p], [&] { return correct_edges(e, f); })) {
         ++count;
         hit_ee[p] = 1;
-        ++stamp;
-        for (const std::size_t mk : m) moved_at[mk] = stamp;
       }
     }
     ++st.sweeps;

@@ -644,13 +644,7 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     if (out.landing && scene_.solver.landing_levels > 0) {
       // For the landing sub-steps (simulator.cpp): how much of the sheet the solve left beyond
       // the band.
-      const double band = scene_.material.strain_limit;
-      Index over = 0;
-      for (Index e = 0; e < topo_.edges.cols(); ++e) {
-        const double l = (out.x.col(topo_.edges(0, e)) - out.x.col(topo_.edges(1, e))).norm();
-        if (std::abs(l - rest_lengths_(e)) > band * rest_lengths_(e)) ++over;
-      }
-      out.over_band = static_cast<double>(over) / static_cast<double>(topo_.edges.cols());
+      out.over_band = fraction_beyond(out.x, scene_.material.strain_limit);
     }
     const Points before = out.x;
     limit_strain(out.x, scene_.material.strain_limit, scene_.solver.strain_limit_sweeps, &held);
@@ -1233,13 +1227,22 @@ int ClothSystem::limit_chains(Points& x, double limit, std::size_t level,
   return count;
 }
 
+double ClothSystem::edge_strain(const Points& x, Index e) const {
+  const double l = (x.col(topo_.edges(0, e)) - x.col(topo_.edges(1, e))).norm();
+  return std::abs(l - rest_lengths_(e)) / rest_lengths_(e);
+}
+
 double ClothSystem::max_strain(const Points& x) const {
   double mx = 0;
-  for (Index e = 0; e < topo_.edges.cols(); ++e) {
-    const double l = (x.col(topo_.edges(0, e)) - x.col(topo_.edges(1, e))).norm();
-    mx = std::max(mx, std::abs(l - rest_lengths_(e)) / rest_lengths_(e));
-  }
+  for (Index e = 0; e < topo_.edges.cols(); ++e) mx = std::max(mx, edge_strain(x, e));
   return mx;
+}
+
+double ClothSystem::fraction_beyond(const Points& x, double band) const {
+  const Index ne = topo_.edges.cols();
+  Index over = 0;
+  for (Index e = 0; e < ne; ++e) over += edge_strain(x, e) > band ? 1 : 0;
+  return ne > 0 ? static_cast<double>(over) / static_cast<double>(ne) : 0.0;
 }
 
 double ClothSystem::min_collider_distance(const Points& x) const {

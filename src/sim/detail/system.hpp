@@ -99,7 +99,11 @@ class ClothSystem {
   /// How many times the (multigrid or Cholesky) preconditioner has been built (for tests).
   int preconditioner_builds() const { return preconditioner_builds_; }
 
+  /// |l − l0| / l0 of edge e (topology().edges) at x.
+  double edge_strain(const Points& x, Index e) const;
   double max_strain(const Points& x) const;
+  /// The fraction of the edges whose strain (`edge_strain`) is beyond `band`.
+  double fraction_beyond(const Points& x, double band) const;
   double min_collider_distance(const Points& x) const;
   double kinetic_energy(const Points& v) const;
   /// Total potential (elastic + gravity) energy, J.
