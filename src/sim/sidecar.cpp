@@ -118,7 +118,10 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
   long total_steps = 0, total_cg = 0;
   long total_self_pairs = 0;
   double max_strain = 0, min_dist = HUGE_VAL, min_self = HUGE_VAL;
+  json multigrid_from = nullptr;  // the first frame whose solves ended with the multigrid
   for (const auto& f : result.frames) {
+    if (f.multigrid && multigrid_from.is_null())
+      multigrid_from = static_cast<long>(&f - result.frames.data());
     json fj = {{"steps", f.steps},
                {"retries", f.retries},
                {"retry_causes", causes_json(f.retry_causes)},
@@ -151,6 +154,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                   {"cg_iterations", total_cg},
                   {"max_strain", max_strain},
                   {"min_collider_distance", finite_or_null(min_dist)},
+                  {"multigrid_from_frame", multigrid_from},
                   {"diverged", result.diverged}};
   if (s.self_collision) {
     j["summary"]["self_collision_pairs"] = total_self_pairs;

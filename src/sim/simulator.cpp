@@ -33,7 +33,8 @@ struct ClothSimulator::Impl {
   Eigen::VectorXd normal_force;      // contact force per vertex at the last step's end (N)
   Eigen::VectorXd accel;             // last Δv / h, warm start of the next CG
   std::optional<SelfCollider> self;  // with solver.self_collision
-  int landing_level = 0;             // the next frame's steps are 1 / 2^landing_level of its own
+  int landing_held = 0;   // frames in a row kept at landing_level without a landing retry
+  int landing_level = 0;  // the next frame's steps are 1 / 2^landing_level of its own
 
   explicit Impl(const Scene& s) : scene(s), system(s) {
     x = system.pinned_start_positions();
@@ -195,6 +196,7 @@ FrameStats ClothSimulator::current_stats() const {
   st.max_strain = impl_->system.max_strain(impl_->x);
   st.min_collider_distance = impl_->system.min_collider_distance(impl_->x);
   st.kinetic_energy = impl_->system.kinetic_energy(impl_->v);
+  st.multigrid = impl_->system.preconditioner() == PreconditionerType::Multigrid;
   if (impl_->self) {
     const double r = 4 * impl_->self->thickness();
     st.min_self_distance = min_self_distance(impl_->x, impl_->scene.mesh.F, r);
@@ -232,7 +234,13 @@ FrameStats ClothSimulator::step() {
   // landing_over_band of its edges beyond the band is redone in halves (a retry, cause "landing"),
   // the next frame starts at the deepest level a landing step was taken at, and a frame whose
   // landing steps all had less than a third of the threshold (about what the level above would
-  // have had) lets the next one start a level up.
+  // have had) lets the next one start a level up. So does the kLandingProbe-th frame in a row
+  // kept at its level without a landing retry: a sheet lying on the ground re-lands a few
+  // vertices on every step, and the silk drop's steps left 0.75–0.9 % of its edges beyond the
+  // band for a hundred frames at rest — the limiter's steady work, not the step's — which kept
+  // it at quarter steps to the end (3.7 steps a frame, 2.3× the CPU of no sub-steps). A probe
+  // the level above cannot take is retried like any landing step.
+  constexpr int kLandingProbe = 4;
   const int landing_levels = s.scene.solver.landing_levels;
   const double landing_over = s.scene.solver.landing_over_band;
   constexpr double kLevelUp = 3;
@@ -314,16 +322,22 @@ FrameStats ClothSimulator::step() {
     const double t_target = (frame_index - 1) * frame_time + (k + 1) * frame_time / sub;
     advance(t_target - s.t, level);
   }
-  if (landing_retried)
+  if (landing_retried) {
     s.landing_level = std::min(landing_levels, landing_depth);
-  else if (level > 0 && !landing_hard)
-    s.landing_level = level - 1;
+    s.landing_held = 0;
+  } else if (level > 0) {
+    if (!landing_hard || ++s.landing_held >= kLandingProbe) {
+      s.landing_level = level - 1;
+      s.landing_held = 0;
+    }
+  }
   s.frame = frame_index;
   const FrameStats cur = current_stats();
   st.max_strain = cur.max_strain;
   st.min_collider_distance = cur.min_collider_distance;
   st.kinetic_energy = cur.kinetic_energy;
   st.min_self_distance = cur.min_self_distance;
+  st.multigrid = cur.multigrid;
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return st;
 }

@@ -46,7 +46,11 @@ std::array<Eigen::Vector2d, 3> flatten(const Vec3& p0, const Vec3& p1, const Vec
 ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
   const auto& m = scene_.mesh;
   n_ = m.vertex_count();
+  auto_multigrid_ =
+      scene_.solver.preconditioner == PreconditionerType::Auto && n_ >= kAutoMultigridFromVertices;
   scene_.solver.preconditioner = resolve_preconditioner(scene_.solver.preconditioner, n_);
+  kind_ = scene_.solver.preconditioner;
+  auto_multigrid_ = auto_multigrid_ && kind_ == PreconditionerType::SymmetricGaussSeidel;
   topo_ = mesh::build_topology(m.F, n_);
   rest_positions_ = m.V;
   const bool uv = m.has_uv();
@@ -539,10 +543,10 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   if (repel) add_repulsion(x, v, h, b, augmented);
   const Eigen::SparseMatrix<double>& As = augmented.nonZeros() > 0 ? augmented : pattern_;
   PcgOptions po;
-  po.tolerance = resolve_cg_tolerance(scene_.solver.cg_tolerance, scene_.solver.preconditioner);
+  const auto kind = kind_;
+  po.tolerance = resolve_cg_tolerance(scene_.solver.cg_tolerance, kind);
   po.max_iterations = scene_.solver.cg_max_iterations;
   Preconditioner pre;
-  const auto kind = scene_.solver.preconditioner;
   bool rebuilt = false;
   if (kind != PreconditionerType::BlockJacobi && kind != PreconditionerType::SymmetricGaussSeidel) {
     rebuilt = refresh_preconditioner(A, flt, h);
@@ -576,6 +580,8 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   };
   last_iterations_ = sol.report.iterations;
   if (rebuilt) fresh_iterations_ = sol.report.iterations;
+  if (auto_multigrid_ && kind == PreconditionerType::SymmetricGaussSeidel)
+    note_sgs_solve(sol.report.iterations);
   out.cg_converged = sol.report.converged;
   const Eigen::VectorXd& dv = sol.x;
   out.v = v;
@@ -817,7 +823,7 @@ bool ClothSystem::find_block(int a, int b, BlockRef* out) const {
 bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, const Filter& flt,
                                          double h) const {
   ++chol_age_;
-  const auto kind = scene_.solver.preconditioner;
+  const auto kind = kind_;
   const bool complete = kind == PreconditionerType::Cholesky;
   const int slow = scene_.solver.refactor_iterations > 0 ? scene_.solver.refactor_iterations
                                                          : (3 * fresh_iterations_) / 2 + 2;
@@ -877,6 +883,28 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
   chol_h_ = h;
   chol_age_ = 0;
   return true;
+}
+
+void ClothSystem::note_sgs_solve(int iterations) const {
+  // "auto" below kMultigridFromVertices: SGS's iterations grow with the stiffness ratio
+  // h² k / (ρ Δx²) — with the mesh size and with stiff materials — where multigrid's stay at
+  // 10–25, for a rebuild of about ten of its iterations. Measured per 120 frames at 24×24 to
+  // 80×80 (docs/simulation.md, "Multigrid when the solves are hard"): where SGS solves took more
+  // than about 100 iterations (the cotton flag at 64×64, paper and foil from 24×24, in the wind
+  // and on the sphere) multigrid was 1.0–4× cheaper per frame; at 30–80 (the cotton drop and
+  // drape) it was 1.05–1.4× dearer. A window, not one solve, so that a landing's few hard steps do
+  // not decide the rest of the run. Turned once, for good: a rule that could turn back would
+  // rebuild the hierarchy each time a run's solves crossed the line.
+  const auto slot = static_cast<std::size_t>(sgs_solves_ % kAutoMultigridWindow);
+  sgs_recent_sum_ += iterations - sgs_recent_[slot];
+  sgs_recent_[slot] = iterations;
+  ++sgs_solves_;
+  if (sgs_solves_ >= kAutoMultigridWindow &&
+      sgs_recent_sum_ > kAutoMultigridIterations * kAutoMultigridWindow) {
+    kind_ = PreconditionerType::Multigrid;
+    auto_multigrid_ = false;
+    chol_valid_ = false;
+  }
 }
 
 double ClothSystem::multigrid_drift(const Eigen::SparseMatrix<double>& A, const Filter& flt) const {

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
+
+#include <nlohmann/json.hpp>
 
 #include "clothmix/mesh/measures.hpp"
 #include "clothmix/mesh/topology.hpp"
@@ -62,6 +65,71 @@ TEST(Scenes, DropLandsInSubStepsWithinBlendersStrain) {
   for (std::size_t f = 50; f < with.frames.size(); ++f) EXPECT_EQ(with.frames[f].steps, 1) << f;
   for (const auto& f : without.frames) EXPECT_EQ(f.retry_causes.landing, 0);
   EXPECT_LT(with.frames.back().kinetic_energy, 1e-4);
+}
+
+TEST(Scenes, SilkDropLeavesItsQuarterStepsOnceItLies) {
+  // The silk drop lands in sub-steps like the cotton one, but lying on the ground it re-lands a
+  // few vertices on every step and those steps leave 0.75–0.9 % of its edges beyond the band (the
+  // limiter's steady work): above the third of the threshold that lets a frame start a level up,
+  // under the threshold that retries it. It stayed at quarter steps to the end (64×64: 3.7 steps
+  // a frame over 120 frames). Every kLandingProbe-th frame kept at its level without a landing
+  // retry now tries the level above. 32×32 over 60 frames: without the probe 4 or 5 steps a
+  // frame from frame 13 to the end; with it quarter steps to frame 33 and one step a frame from
+  // frame 38. (At 16×16 the sheet comes to rest without re-landing: one step from frame 31 either
+  // way.)
+  const Scene s = load_scene(kScenes + "drop.toml",
+                             SceneOverrides{.frames = 60, .resolution = 32, .material = "silk"});
+  ASSERT_EQ(s.solver.landing_levels, 2);
+  const SimResult r = simulate(s);
+  int quartered = 0;
+  for (const auto& f : r.frames) quartered += f.steps >= 4 ? 1 : 0;
+  EXPECT_GE(quartered, 3);  // it still lands in quarter steps
+  for (std::size_t f = 45; f < r.frames.size(); ++f) EXPECT_EQ(r.frames[f].steps, 1) << f;
+  EXPECT_LE(strain_of(s, r).p99, 0.01);
+}
+
+TEST(Scenes, AutoTurnsToMultigridWhereSgsSolvesAreHard) {
+  // "auto" below kMultigridFromVertices starts with SGS and turns to multigrid for good once the
+  // last kAutoMultigridWindow SGS solves averaged more than kAutoMultigridIterations: the foil
+  // flag at 24×24 (about 120 SGS iterations a solve, 13 with multigrid; docs/simulation.md,
+  // "Multigrid when the solves are hard"). Up to the turn it is the SGS run bit for bit. The cotton
+  // drop at 24×24 (20–30 a solve) and the foil flag at 16×16 (below kAutoMultigridFromVertices)
+  // never turn and are the SGS runs.
+  const auto run = [](const char* scene, int res, const char* material, PreconditionerType pc) {
+    Scene s = load_scene(kScenes + scene,
+                         SceneOverrides{.frames = 36, .resolution = res, .material = material});
+    s.solver.preconditioner = pc;
+    return simulate(s);
+  };
+  const SimResult autom = run("flag.toml", 24, "foil", PreconditionerType::Auto);
+  const SimResult sgs = run("flag.toml", 24, "foil", PreconditionerType::SymmetricGaussSeidel);
+  std::size_t turn = 0;
+  while (turn < autom.frames.size() && !autom.frames[turn].multigrid) ++turn;
+  ASSERT_GT(turn, 0U);
+  ASSERT_LT(turn, 30U);
+  for (std::size_t f = turn; f < autom.frames.size(); ++f) EXPECT_TRUE(autom.frames[f].multigrid);
+  for (const auto& f : sgs.frames) EXPECT_FALSE(f.multigrid);
+  // The frames before the turn were computed by SGS alone.
+  EXPECT_EQ(autom.motion.X.leftCols(static_cast<Index>(turn)),
+            sgs.motion.X.leftCols(static_cast<Index>(turn)));
+  long its_auto = 0, its_sgs = 0;
+  for (std::size_t f = turn + 1; f < autom.frames.size(); ++f) {
+    its_auto += autom.frames[f].cg_iterations;
+    its_sgs += sgs.frames[f].cg_iterations;
+  }
+  EXPECT_LT(3 * its_auto, its_sgs);
+  const auto json = nlohmann::json::parse(
+      sidecar_json(load_scene(kScenes + "flag.toml",
+                              SceneOverrides{.frames = 36, .resolution = 24, .material = "foil"}),
+                   autom));
+  EXPECT_EQ(json["summary"]["multigrid_from_frame"], static_cast<long>(turn));
+  for (const auto& [scene, res, material] :
+       {std::tuple{"drop.toml", 24, "cotton"}, std::tuple{"flag.toml", 16, "foil"}}) {
+    const SimResult a = run(scene, res, material, PreconditionerType::Auto);
+    const SimResult b = run(scene, res, material, PreconditionerType::SymmetricGaussSeidel);
+    for (const auto& f : a.frames) EXPECT_FALSE(f.multigrid) << scene << " " << res;
+    EXPECT_EQ(a.motion.X, b.motion.X) << scene << " " << res;
+  }
 }
 
 TEST(Scenes, FlagKeepsFlutteringAtOneStepPerFrame) {

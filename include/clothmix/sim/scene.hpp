@@ -86,10 +86,15 @@ struct Wind {
 };
 
 enum class PreconditionerType {
-  /// Chosen by mesh size (the default): symmetric Gauss–Seidel below `kMultigridFromVertices`
-  /// vertices, multigrid from there on (measured: at 64×64 SGS is ~1.3× faster per frame; at
-  /// 128×128 multigrid wins on the flag and the drop and keeps the drop's strain lower;
-  /// docs/simulation.md, "Growth with resolution").
+  /// Chosen by mesh size and by how hard the solves are (the default): multigrid from
+  /// `kMultigridFromVertices` vertices; below that symmetric Gauss–Seidel, which a run of at least
+  /// `kAutoMultigridFromVertices` vertices leaves for multigrid, for good, once its solves average
+  /// more than `kAutoMultigridIterations` CG iterations over `kAutoMultigridWindow` solves (a stiff
+  /// material, a flag in the wind). Measured: at 64×64 SGS is ~1.3× faster per frame on the
+  /// cotton drop and drape; at 128×128 multigrid wins on the flag and the drop and keeps the
+  /// drop's strain lower (docs/simulation.md, "Growth with resolution"); solves of more than about
+  /// 100 SGS iterations (the cotton flag at 64×64, paper and foil from 24×24) are 1.2–4× cheaper
+  /// with multigrid ("Multigrid when the solves are hard").
   Auto,
   BlockJacobi,         ///< 3×3 block-Jacobi (Baraff–Witkin's diagonal, per vertex; the fastest
                        ///< per frame up to 64×64 on the shipped scenes)
@@ -107,9 +112,17 @@ enum class PreconditionerType {
 
 /// Vertex count from which `PreconditionerType::Auto` picks multigrid.
 inline constexpr Index kMultigridFromVertices = 9000;
+/// Below `kMultigridFromVertices`, the vertex count from which `PreconditionerType::Auto` may turn
+/// from SGS to multigrid during a run, and the rule: the mean CG iterations of the last
+/// `kAutoMultigridWindow` SGS solves above `kAutoMultigridIterations` (about the cost of a
+/// multigrid rebuild and its solve, in SGS iterations).
+inline constexpr Index kAutoMultigridFromVertices = 500;
+inline constexpr int kAutoMultigridIterations = 100;
+inline constexpr int kAutoMultigridWindow = 8;
 
-/// The preconditioner actually used for a mesh of `vertices` vertices: `Auto` resolved ("sgs"
-/// below `kMultigridFromVertices`, multigrid from there on), any other choice unchanged. Measured
+/// The preconditioner a run on a mesh of `vertices` vertices starts with: `Auto` resolved ("sgs"
+/// below `kMultigridFromVertices`, multigrid from there on), any other choice unchanged (an "auto"
+/// run may still turn to multigrid later, see `PreconditionerType::Auto`). Measured
 /// 2026-12-18 (docs/simulation.md): "sgs" is faster at 64×64 and at 96×96 (but with a higher
 /// p99 strain there), multigrid faster at 128×128 on the flag and the drop.
 constexpr PreconditionerType resolve_preconditioner(PreconditionerType chosen, Index vertices) {

@@ -58,6 +58,9 @@ struct FrameStats {
   /// among pairs closer than 4 · solver.self_thickness, m (+inf when none is, or when
   /// self-collision is off).
   double min_self_distance = std::numeric_limits<double>::infinity();
+  /// The preconditioner in use at the frame's end is the multigrid (from the start, or since an
+  /// "auto" run turned to it; `PreconditionerType::Auto`).
+  bool multigrid = false;
 };
 
 struct SimResult {

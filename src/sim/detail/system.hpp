@@ -7,6 +7,7 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -98,6 +99,10 @@ class ClothSystem {
 
   /// How many times the (multigrid or Cholesky) preconditioner has been built (for tests).
   int preconditioner_builds() const { return preconditioner_builds_; }
+  /// The preconditioner the next solve uses: the scene's choice resolved
+  /// (`resolve_preconditioner`), which with "auto" may turn from SGS to multigrid during the run
+  /// (`PreconditionerType::Auto`; `note_sgs_solve`).
+  PreconditionerType preconditioner() const { return kind_; }
 
   /// |l − l0| / l0 of edge e (topology().edges) at x.
   double edge_strain(const Points& x, Index e) const;
@@ -168,6 +173,15 @@ class ClothSystem {
       llt_;
   mutable BlockMultigrid multigrid_;
   mutable SgsPcg sgs_;
+  // The preconditioner in use, and whether "auto" may still turn it from SGS to multigrid.
+  mutable PreconditionerType kind_ = PreconditionerType::SymmetricGaussSeidel;
+  mutable bool auto_multigrid_ = false;
+  // The CG iterations of the last kAutoMultigridWindow SGS solves (a ring), their sum and count.
+  mutable std::array<int, kAutoMultigridWindow> sgs_recent_{};
+  mutable int sgs_recent_sum_ = 0;
+  mutable int sgs_solves_ = 0;
+  /// Counts an SGS solve of `iterations` for "auto"; turns to multigrid when the rule holds.
+  void note_sgs_solve(int iterations) const;
   mutable int fresh_iterations_ = 0;  // iterations of the first solve after the last rebuild
   mutable bool chol_analyzed_ = false;
   mutable bool chol_valid_ = false;
