@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <utility>
 
@@ -405,6 +406,83 @@ Vec3 axis_cells(const Points& x0, const Points& x1, double floor, double pad) {
   return cell;
 }
 
+// How far beyond a triangle's box the pass's face region reaches (`SelfCollider::sweep`): a
+// vertex is in it when its projection's barycentric coordinates are all at least
+// −tol = −thickness · longest edge / (2 · area), a triangle similar to this one, scaled about the
+// centroid g by 1 + 3 tol, so at most 3 tol · max |x_a − g| beyond the triangle along an axis.
+// The larger of the reaches at x0 and x1 (the side test reads both); +inf for a degenerate
+// triangle.
+double face_reach(const Points& x0, const Points& x1, const Triangles& F, Index t, double thick) {
+  double reach = 0;
+  for (const Points* x : {&x0, &x1}) {
+    const Vec3 a = x->col(F(0, t)), b = x->col(F(1, t)), c = x->col(F(2, t));
+    const double area2 = (b - a).cross(c - a).norm();
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const Vec3 g = (a + b + c) / 3;
+    const double r = std::max({(a - g).norm(), (b - g).norm(), (c - g).norm()});
+    const double tol = thick * longest / area2;
+    reach = std::max(reach, 3 * tol * r);
+  }
+  return std::isfinite(reach) ? reach : std::numeric_limits<double>::infinity();
+}
+
+// The pass's candidates (`SelfCollider::resolve`): the pairs whose boxes over x0 and x1, inflated
+// by `margin`, overlap, as ever (`candidate_pairs`, `edge_candidate_pairs`: same order), less those
+// whose boxes in the frame of the step's common motion do not overlap: over x0 and x1 − c, c the
+// mean displacement x1 − x0, inflated by margin + `slack` (a triangle's by its face region's reach
+// as well, `face_reach`). The distance of two simplices at a moment τ of the step (positions
+// linearly interpolated) does not change when c τ is taken off both, so a pair whose boxes are
+// within 2 · (margin + slack) of each other at a common moment has both kinds of box
+// overlapping; what the second test leaves out are pairs brought together only by the common
+// motion (the start of one near where the other ends). `slack` is for the moves of the pass's own
+// sweeps (and of the limiter between its rounds, which reuse the pairs): without it, pairs that
+// the sweeps' corrections brought within the thickness were missed
+// (`PassCandidatesLeaveOutOnlyTheCommonMotion`). Of the two box sets the one with the smaller
+// total extent is hashed (cells per axis: `axis_cells`, over x1 or x1 − c), the other tested pair
+// by pair.
+SelfPairs pass_candidates(const Points& x0, const Points& x1, const Triangles& F,
+                          const Eigen::Matrix2Xi& E, double margin, double slack, double floor) {
+  SelfPairs out;
+  const Vec3 c = x1.cols() > 0 ? Vec3((x1 - x0).rowwise().mean()) : Vec3::Zero();
+  const Vec3 cells = axis_cells(x0, x1, floor, 2 * margin);
+  const std::vector<Box> vs = vertex_swept_boxes(x0, x1, margin),
+                         ts = swept_boxes(x0, x1, F, margin);
+  if (!c.allFinite()) {
+    out.vertex_triangle = vertex_box_pairs(vs, ts, nullptr, nullptr, F, cells);
+    if (E.cols() > 0)
+      out.edge_edge = edge_box_pairs(swept_boxes(x0, x1, E, margin), nullptr, E, cells);
+    return out;
+  }
+  const Points x1c = x1.colwise() - c;
+  const double wide = margin + slack;
+  const Vec3 cells_c = axis_cells(x0, x1c, floor, 2 * wide);
+  const std::vector<Box> vc = vertex_swept_boxes(x0, x1c, wide);
+  std::vector<Box> tc = swept_boxes(x0, x1c, F, wide);
+  for (Index t = 0; t < F.cols(); ++t) {
+    Box& b = tc[static_cast<std::size_t>(t)];
+    const double reach = face_reach(x0, x1, F, t, margin);
+    if (std::isfinite(reach)) {
+      b.inflate(reach);
+    } else {  // every vertex: a box that overlaps all (and makes the set too large to hash)
+      b.lo.setConstant(-std::numeric_limits<double>::max());
+      b.hi.setConstant(std::numeric_limits<double>::max());
+    }
+  }
+  if (total_extent(vc) + total_extent(tc) < total_extent(vs) + total_extent(ts))
+    out.vertex_triangle = vertex_box_pairs(vc, tc, &vs, &ts, F, cells_c);
+  else
+    out.vertex_triangle = vertex_box_pairs(vs, ts, &vc, &tc, F, cells);
+  if (E.cols() > 0) {
+    const std::vector<Box> es = swept_boxes(x0, x1, E, margin);
+    const std::vector<Box> ec = swept_boxes(x0, x1c, E, wide);
+    if (total_extent(ec) < total_extent(es))
+      out.edge_edge = edge_box_pairs(ec, &es, E, cells_c);
+    else
+      out.edge_edge = edge_box_pairs(es, &ec, E, cells);
+  }
+  return out;
+}
+
 }  // namespace
 
 double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
@@ -700,6 +778,68 @@ SelfProximity self_proximity(const Points& x, const Points& v, double h, const T
   return out;
 }
 
+const SelfProximity& SelfProximityCache::find(const Points& x, const Points& v, double h,
+                                              const Triangles& F, const Eigen::Matrix2Xi& E,
+                                              double radius) {
+  const bool same = h_ >= 0 && h <= h_ && radius == radius_ && F.data() == f_ &&
+                    F.cols() == fcols_ && E.data() == e_ && E.cols() == ecols_ &&
+                    x.cols() == x_.cols() && v.cols() == v_.cols() && x == x_ && v == v_;
+  if (!same || !(radius > 0) || !(h >= 0)) {
+    held_ = self_proximity(x, v, h, F, E, radius);
+    x_ = x;
+    v_ = v;
+    h_ = h;
+    radius_ = radius;
+    f_ = F.data();
+    e_ = E.data();
+    fcols_ = F.cols();
+    ecols_ = E.cols();
+    return held_;
+  }
+  ++reused_;
+  if (h == h_) return held_;
+  // The held pairs tested again with h: swept boxes over x → x + h v (as `proximity_set_up` and
+  // the searches form them) overlapping, within the radius or approaching to within it.
+  const Points x1 = x + h * v;
+  const auto vertex_box = [&](std::initializer_list<Index> ids) {
+    Box b;
+    for (const Index i : ids) {
+      b.add(x.col(i));
+      b.add(x1.col(i));
+    }
+    b.inflate(0.5 * radius);
+    return b;
+  };
+  out_.vertex_triangle.clear();
+  out_.edge_edge.clear();
+  for (const ProximityPair& p : held_.vertex_triangle) {
+    const int k0 = F(0, p.triangle), k1 = F(1, p.triangle), k2 = F(2, p.triangle);
+    if (!vertex_box({p.vertex}).overlaps(vertex_box({k0, k1, k2}))) continue;
+    Vec3 bary;
+    const double d =
+        point_triangle_distance(x.col(p.vertex), x.col(k0), x.col(k1), x.col(k2), &bary);
+    const Vec3 n =
+        (x.col(p.vertex) - (bary(0) * x.col(k0) + bary(1) * x.col(k1) + bary(2) * x.col(k2))) / d;
+    const Vec3 vrel =
+        v.col(p.vertex) - (bary(0) * v.col(k0) + bary(1) * v.col(k1) + bary(2) * v.col(k2));
+    const double approach = -vrel.dot(n);
+    if (d >= radius && d - h * approach >= radius) continue;
+    out_.vertex_triangle.push_back(p);
+  }
+  for (const EdgeProximityPair& p : held_.edge_edge) {
+    const int a0 = E(0, p.edge_a), a1 = E(1, p.edge_a), b0 = E(0, p.edge_b), b1 = E(1, p.edge_b);
+    if (!vertex_box({a0, a1}).overlaps(vertex_box({b0, b1}))) continue;
+    double s, t;
+    const double d = segment_segment_distance(x.col(a0), x.col(a1), x.col(b0), x.col(b1), &s, &t);
+    const Vec3 n = ((1 - s) * x.col(a0) + s * x.col(a1) - (1 - t) * x.col(b0) - t * x.col(b1)) / d;
+    const Vec3 vrel = (1 - s) * v.col(a0) + s * v.col(a1) - (1 - t) * v.col(b0) - t * v.col(b1);
+    const double approach = -vrel.dot(n);
+    if (d >= radius && d - h * approach >= radius) continue;
+    out_.edge_edge.push_back(p);
+  }
+  return out_;
+}
+
 namespace {
 
 // The damped penalty spring of `repulsion` / `edge_repulsion` on the distance d along n, with the
@@ -772,17 +912,27 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
   const double thick = thickness_;
   SelfPairs own;
   if (!candidates || candidates->empty()) {
-    // Cells about one edge long, or longer along an axis when most vertices move further than
-    // that along it in the step (`axis_cells`). A mean edge length not finite: nothing.
+    // The swept-box pairs less those brought together only by the step's common motion
+    // (`pass_candidates`). Cells about one edge long, or longer along an axis when most vertices
+    // move further than that along it in the step (`axis_cells`). A mean edge length not
+    // finite: nothing.
     const double len = mean_edge_length(x1, F_);
     if (!std::isfinite(len)) return st;
-    const Vec3 cells = axis_cells(x0, x1, std::max(len, 4 * thick), 2 * thick);
-    own.vertex_triangle = candidate_pairs(x0, x1, F_, thick, cells);
-    if (edges_.cols() > 0) own.edge_edge = edge_candidate_pairs(x0, x1, edges_, thick, cells);
+    own = pass_candidates(x0, x1, F_, edges_, thick, thick, std::max(len, 4 * thick));
     if (candidates) *candidates = std::move(own);
   }
   const SelfPairs& pairs = candidates ? *candidates : own;
-  return sweep(x0, x1, v1, h, colliders, pairs, sweeps_, nullptr);
+  const Points* clean =
+      candidates && candidates->clean.cols() == x1.cols() ? &candidates->clean : nullptr;
+  const SelfCollisionStats out = sweep(x0, x1, v1, h, colliders, pairs, sweeps_, nullptr, clean);
+  if (candidates) {
+    // Converged (the last sweep corrected nothing): no pair is corrected at these positions.
+    if (out.sweeps < sweeps_ || (out.sweeps > 0 && out.corrections == 0))
+      candidates->clean = x1;
+    else
+      candidates->clean.resize(3, 0);
+  }
+  return out;
 }
 
 SelfCollisionStats SelfCollider::project(const Points& x0, Points& x1, Points& v1,
@@ -797,8 +947,8 @@ SelfCollisionStats SelfCollider::project(const Points& x0, Points& x1, Points& v
 
 SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1, double h,
                                        const std::vector<Collider>& colliders,
-                                       const SelfPairs& pairs, int sweeps,
-                                       std::vector<int>* moved) const {
+                                       const SelfPairs& pairs, int sweeps, std::vector<int>* moved,
+                                       const Points* clean) const {
   SelfCollisionStats st;
   const double thick = thickness_;
   // h > 0: the pass (positions and velocities); h = 0: positions only (`project`).
@@ -1020,11 +1170,18 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
   std::vector<std::int64_t> moved_at(static_cast<std::size_t>(x1.cols()), 0);
   std::vector<std::int64_t> looked_at(vt_pairs.size(), 0), looked_at_ee(ee_pairs.size(), 0);
   std::int64_t stamp = 0;
+  // From positions at which no pair is corrected (`clean`): the pairs count as looked at there,
+  // at stamp 0, and the vertices moved since then as moved at stamp 1.
+  if (clean) {
+    stamp = 1;
+    for (Index i = 0; i < x1.cols(); ++i)
+      if (x1.col(i) != clean->col(i)) moved_at[static_cast<std::size_t>(i)] = 1;
+  }
   // Looks at a pair of vertices m in sweep s: again only when one of them moved since its last
   // look (`looked`); true when `fix` corrected it.
   const auto look = [&](int s, const std::array<std::size_t, 4>& m, std::int64_t& looked,
                         auto&& fix) {
-    if (s > 0 &&
+    if ((s > 0 || clean) &&
         std::max({moved_at[m[0]], moved_at[m[1]], moved_at[m[2]], moved_at[m[3]]}) <= looked)
       return false;
     looked = stamp;

@@ -722,7 +722,9 @@ void ClothSystem::add_repulsion(const Points& x, const Points& v, double h, Eige
   // edges without a common vertex (`edge_repulsion`), its mass at the contact point
   // 1 / Σ w_a² / m_a with the closest points' weights w = (1 − s, s, −(1 − t), −t).
   const Eigen::Matrix2Xi no_edges;
-  const SelfProximity found = self_proximity(
+  // A retry starts from the same x and v with a shorter step: the held pairs are filtered
+  // (`SelfProximityCache`, the same pairs as a new search).
+  const SelfProximity& found = proximity_cache_.find(
       x, v, h, scene_.mesh.F, scene_.solver.self_edge_edge ? topo_.edges : no_edges, radius);
   const auto& pairs = found.vertex_triangle;
   const auto& edge_pairs = found.edge_edge;

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <Eigen/Eigenvalues>
 
 #include "clothmix/core/rng.hpp"
@@ -749,6 +751,166 @@ TEST(SelfCollision, ProximityPairsMatchTheirDefinitionPairByPair) {
         EXPECT_EQ((*got)[k].t, ee[k].t);
       }
     }
+  }
+}
+
+// A retry's repulsion pairs (same x and v, half the step, then a quarter) filtered from the held
+// ones are those a new search finds, in the same order; a longer step or other velocities search
+// again.
+TEST(SelfCollision, ProximityCacheAnswersARetryAsANewSearch) {
+  const double h = 1.0 / 24, radius = 0.01;
+  const auto expect_same = [](const SelfProximity& got, const SelfProximity& want) {
+    ASSERT_EQ(got.vertex_triangle.size(), want.vertex_triangle.size());
+    for (std::size_t k = 0; k < want.vertex_triangle.size(); ++k) {
+      EXPECT_EQ(got.vertex_triangle[k].vertex, want.vertex_triangle[k].vertex);
+      EXPECT_EQ(got.vertex_triangle[k].triangle, want.vertex_triangle[k].triangle);
+      EXPECT_EQ(got.vertex_triangle[k].bary, want.vertex_triangle[k].bary);
+    }
+    ASSERT_EQ(got.edge_edge.size(), want.edge_edge.size());
+    for (std::size_t k = 0; k < want.edge_edge.size(); ++k) {
+      EXPECT_EQ(got.edge_edge[k].edge_a, want.edge_edge[k].edge_a);
+      EXPECT_EQ(got.edge_edge[k].edge_b, want.edge_edge[k].edge_b);
+      EXPECT_EQ(got.edge_edge[k].s, want.edge_edge[k].s);
+      EXPECT_EQ(got.edge_edge[k].t, want.edge_edge[k].t);
+    }
+  };
+  for (const auto& [common, spread] :
+       {std::pair{Vec3(0.3, -1.0, 0.2), 0.15}, std::pair{Vec3::Zero().eval(), 0.3}}) {
+    const TwoSheets ts(common, spread, 11);
+    SelfProximityCache cache;
+    expect_same(cache.find(ts.x, ts.v, h, ts.F, ts.E, radius),
+                self_proximity(ts.x, ts.v, h, ts.F, ts.E, radius));
+    EXPECT_EQ(cache.reused(), 0);
+    int reused = 0;
+    for (const double hr : {0.5 * h, 0.25 * h, 0.25 * h}) {
+      const SelfProximity full = self_proximity(ts.x, ts.v, h, ts.F, ts.E, radius);
+      const SelfProximity want = self_proximity(ts.x, ts.v, hr, ts.F, ts.E, radius);
+      // The shorter step has fewer pairs of both kinds: the held ones must be filtered.
+      EXPECT_LT(want.vertex_triangle.size(), full.vertex_triangle.size());
+      EXPECT_LT(want.edge_edge.size(), full.edge_edge.size());
+      expect_same(cache.find(ts.x, ts.v, hr, ts.F, ts.E, radius), want);
+      EXPECT_EQ(cache.reused(), ++reused);
+    }
+    // The held step again: its pairs as they are. Longer, or other velocities: a new search.
+    expect_same(cache.find(ts.x, ts.v, h, ts.F, ts.E, radius),
+                self_proximity(ts.x, ts.v, h, ts.F, ts.E, radius));
+    EXPECT_EQ(cache.reused(), ++reused);
+    expect_same(cache.find(ts.x, ts.v, 2 * h, ts.F, ts.E, radius),
+                self_proximity(ts.x, ts.v, 2 * h, ts.F, ts.E, radius));
+    const Points v2 = 0.5 * ts.v;
+    expect_same(cache.find(ts.x, v2, 0.5 * h, ts.F, ts.E, radius),
+                self_proximity(ts.x, v2, 0.5 * h, ts.F, ts.E, radius));
+    EXPECT_EQ(cache.reused(), reused);
+  }
+}
+
+// A pass that ended with nothing to correct hands back its end positions with its pairs
+// (`SelfPairs::clean`); the next pass over them (the limiter having moved some vertices) looks
+// first only at the pairs with a moved vertex, with the result of one that looks at all.
+TEST(SelfCollision, ResolveAfterAConvergedPassLooksOnlyAtMovedPairs) {
+  const double h = 1.0 / 24;
+  const TwoSheets ts(Vec3(0.0, -0.3, 0.0), 0.15, 3);
+  const SelfCollider sc(ts.F, Eigen::VectorXd::Ones(ts.x.cols()), 0.003, 0.3, 100);
+  Points xa = ts.x + h * ts.v, va = ts.v;
+  SelfPairs cand;
+  const SelfCollisionStats first = sc.resolve(ts.x, xa, va, h, {}, &cand);
+  ASSERT_GT(first.corrections, 0);
+  ASSERT_LT(first.sweeps, 100);
+  EXPECT_TRUE(cand.clean == xa);
+  // Some vertices of the upper sheet pulled 4 mm down, as the limiter might.
+  for (Index i = ts.x.cols() / 2; i < ts.x.cols(); i += 7) xa(1, i) -= 0.004;
+  Points xb = xa, vb = va;
+  SelfPairs all = cand;
+  all.clean.resize(3, 0);
+  const SelfCollisionStats again = sc.resolve(ts.x, xa, va, h, {}, &cand);
+  const SelfCollisionStats look_all = sc.resolve(ts.x, xb, vb, h, {}, &all);
+  EXPECT_GT(again.corrections, 0);
+  EXPECT_EQ(again.corrections, look_all.corrections);
+  EXPECT_EQ(again.pairs, look_all.pairs);
+  EXPECT_EQ(again.sweeps, look_all.sweeps);
+  EXPECT_TRUE(xa == xb);
+  EXPECT_TRUE(va == vb);
+  // One sweep that still corrected something: no clean positions.
+  const SelfCollider one(ts.F, Eigen::VectorXd::Ones(ts.x.cols()), 0.003, 0.3, 1);
+  Points xc = ts.x + h * ts.v, vc = ts.v;
+  SelfPairs c1;
+  ASSERT_GT(one.resolve(ts.x, xc, vc, h, {}, &c1).corrections, 0);
+  EXPECT_EQ(c1.clean.cols(), 0);
+}
+
+// The pass's candidates (`SelfCollider::resolve`): of the pairs whose swept boxes (x0 → x1,
+// inflated by the thickness) overlap, the pass keeps every one whose simplices' boxes come within
+// two thicknesses of each other at a common moment of the step (sampled), and leaves out part of
+// the rest when the sheets move as one; the pass's result on them is the one on all swept-box
+// pairs, bit for bit.
+TEST(SelfCollision, PassCandidatesLeaveOutOnlyTheCommonMotion) {
+  const double h = 1.0 / 24, thick = 0.005;
+  for (const auto& [common, spread] :
+       {std::pair{Vec3(3.0, -0.5, 1.0), 0.15}, std::pair{Vec3(0.0, 0.2, -2.5), 0.3}}) {
+    const TwoSheets ts(common, spread, 5);
+    const Points x0 = ts.x;
+    const Points x1 = x0 + h * ts.v;
+    const SelfCollider sc(ts.F, Eigen::VectorXd::Ones(x0.cols()), thick, 0.3, 8);
+    const auto at = [&](double tau, std::initializer_list<int> ids) {
+      SweptBox b;
+      for (int i : ids) b.add(x0.col(i) + tau * (x1.col(i) - x0.col(i)));
+      b.lo.array() -= thick;
+      b.hi.array() += thick;
+      return b;
+    };
+    const auto near_at_a_moment = [&](std::initializer_list<int> a, std::initializer_list<int> b) {
+      for (int k = 0; k <= 20; ++k)
+        if (at(k / 20.0, a).overlaps(at(k / 20.0, b))) return true;
+      return false;
+    };
+    SelfPairs swept;  // the swept-box pairs, in the pass's order
+    for (int i = 0; i < x0.cols(); ++i)
+      for (int t = 0; t < ts.F.cols(); ++t) {
+        const int k0 = ts.F(0, t), k1 = ts.F(1, t), k2 = ts.F(2, t);
+        if (i == k0 || i == k1 || i == k2) continue;
+        if (swept_box(x0, x1, {i}, thick).overlaps(swept_box(x0, x1, {k0, k1, k2}, thick)))
+          swept.vertex_triangle.emplace_back(i, t);
+      }
+    const Eigen::Matrix2Xi& E = sc.edges();
+    for (int e = 0; e < E.cols(); ++e)
+      for (int f = e + 1; f < E.cols(); ++f) {
+        const int a0 = E(0, e), a1 = E(1, e), b0 = E(0, f), b1 = E(1, f);
+        if (a0 == b0 || a0 == b1 || a1 == b0 || a1 == b1) continue;
+        if (swept_box(x0, x1, {a0, a1}, thick).overlaps(swept_box(x0, x1, {b0, b1}, thick)))
+          swept.edge_edge.emplace_back(e, f);
+      }
+    Points xa = x1, va = ts.v, xb = x1, vb = ts.v;
+    SelfPairs got;
+    const SelfCollisionStats sa = sc.resolve(x0, xa, va, h, {}, &got);
+    SelfPairs all = swept;
+    const SelfCollisionStats sb = sc.resolve(x0, xb, vb, h, {}, &all);
+    EXPECT_GT(sa.corrections, 0);
+    EXPECT_EQ(sa.corrections, sb.corrections);
+    EXPECT_EQ(sa.pairs, sb.pairs);
+    EXPECT_TRUE(xa == xb);
+    EXPECT_TRUE(va == vb);
+    // A subset of the swept-box pairs, in their order, with every pair near at a moment.
+    for (const auto& [g, w] : {std::pair{&got.vertex_triangle, &swept.vertex_triangle},
+                               std::pair{&got.edge_edge, &swept.edge_edge}}) {
+      EXPECT_TRUE(std::is_sorted(g->begin(), g->end()));
+      EXPECT_TRUE(std::includes(w->begin(), w->end(), g->begin(), g->end()));
+      // Many swept-box pairs are brought together only by the common motion (these sheets are
+      // small beside the step's motion and the face region's reach: a tenth to a half of them).
+      EXPECT_LT(10 * g->size(), 9 * w->size());
+    }
+    int near = 0;
+    for (const auto& [i, t] : swept.vertex_triangle) {
+      if (!near_at_a_moment({i}, {ts.F(0, t), ts.F(1, t), ts.F(2, t)})) continue;
+      ++near;
+      EXPECT_TRUE(std::binary_search(got.vertex_triangle.begin(), got.vertex_triangle.end(),
+                                     std::pair{i, t}));
+    }
+    for (const auto& [e, f] : swept.edge_edge) {
+      if (!near_at_a_moment({E(0, e), E(1, e)}, {E(0, f), E(1, f)})) continue;
+      ++near;
+      EXPECT_TRUE(std::binary_search(got.edge_edge.begin(), got.edge_edge.end(), std::pair{e, f}));
+    }
+    EXPECT_GT(near, 100);
   }
 }
 

@@ -88,6 +88,32 @@ struct SelfProximity {
 SelfProximity self_proximity(const Points& x, const Points& v, double h, const Triangles& F,
                              const Eigen::Matrix2Xi& E, double radius);
 
+/// `self_proximity` with a memory of its last answer. The retry of a rejected step starts from the
+/// same positions and velocities with half the step, and the pairs for a step h' ≤ h are those
+/// for h that still pass the definition with h' (the swept boxes over x → x + h' v lie inside
+/// those over x → x + h v, and a pair approaching to within the radius in h' does so in h): asked
+/// at the same x, v (bit for bit), F, E and radius with a step no longer than the one it holds, it
+/// tests the pairs it holds again with the new step instead of searching; otherwise it searches
+/// and holds that answer. The same pairs in the same order as `self_proximity` either way. F and
+/// E are recognised by their storage: they must not change in place between calls.
+class SelfProximityCache {
+ public:
+  const SelfProximity& find(const Points& x, const Points& v, double h, const Triangles& F,
+                            const Eigen::Matrix2Xi& E, double radius);
+  /// Calls answered from the held pairs (for tests and counters).
+  int reused() const { return reused_; }
+
+ private:
+  Points x_, v_;
+  double h_ = -1;
+  double radius_ = 0;
+  const int* f_ = nullptr;
+  const int* e_ = nullptr;
+  Index fcols_ = -1, ecols_ = -1;
+  SelfProximity held_, out_;
+  int reused_ = 0;
+};
+
 /// A damped penalty spring between a vertex p and the closest point q = Σ β_a x_a of a triangle,
 /// pushing them apart to `radius` along n = (p − q) / |p − q|: with w = (1, −β0, −β1, −β2) and
 /// the distance d, energy ½ k (radius − d)², force k (radius − d) w ⊗ n, and a dashpot
@@ -120,10 +146,16 @@ Repulsion edge_repulsion(const Vec12& x, const Vec12& v, double radius, double k
 struct SelfPairs {
   std::vector<std::pair<int, int>> vertex_triangle;
   std::vector<std::pair<int, int>> edge_edge;
+  /// Set by `SelfCollider::resolve` when its sweeps ended with nothing left to correct: the end
+  /// positions, at which no pair is corrected. A further `resolve` over these pairs (same x0)
+  /// looks first only at the pairs with a vertex no longer there (a pair's correction depends only
+  /// on its vertices' start and current positions). Empty otherwise.
+  Points clean;
   bool empty() const { return vertex_triangle.empty() && edge_edge.empty(); }
   void clear() {
     vertex_triangle.clear();
     edge_edge.clear();
+    clean.resize(3, 0);
   }
 };
 
@@ -165,8 +197,12 @@ class SelfCollider {
   /// the closest points (1 − s, s, −(1 − t), −t), with the same impulse and friction.
   ///
   /// `candidates` (optional): when empty, filled with the candidate pairs of this call (boxes
-  /// over x0 and x1); when not empty, used instead of finding them again, as further sweeps of
-  /// the same pass (strain limiting between passes, simulator.cpp).
+  /// over x0 and x1 overlapping, and also in the frame of the step's mean displacement, where a
+  /// triangle's box takes in the reach of its face region and every box a thickness more for the
+  /// sweeps' own moves: every pair whose boxes come within 4 · thickness of each other at a
+  /// common moment of the step); when not empty, used instead of
+  /// finding them again, as further sweeps of the same pass (strain limiting between passes,
+  /// simulator.cpp).
   SelfCollisionStats resolve(const Points& x0, Points& x1, Points& v1, double h,
                              const std::vector<Collider>& colliders = {},
                              SelfPairs* candidates = nullptr) const;
@@ -189,9 +225,12 @@ class SelfCollider {
  private:
   // Sweeps of the pass over `pairs`; with h > 0 positions and velocities (`resolve`), with h = 0
   // positions only (`project`).
+  // `clean` (optional): positions at which no pair is corrected (`SelfPairs::clean`); the first
+  // sweep then looks only at the pairs with a vertex moved from there.
   SelfCollisionStats sweep(const Points& x0, Points& x1, Points& v1, double h,
                            const std::vector<Collider>& colliders, const SelfPairs& pairs,
-                           int sweeps, std::vector<int>* moved) const;
+                           int sweeps, std::vector<int>* moved,
+                           const Points* clean = nullptr) const;
   Triangles F_;
   Eigen::Matrix2Xi edges_;  // empty without edge_edge
   Eigen::VectorXd inv_mass_;

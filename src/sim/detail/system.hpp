@@ -17,6 +17,7 @@
 #include "clothmix/sim/energies.hpp"
 #include "clothmix/sim/mpcg.hpp"
 #include "clothmix/sim/scene.hpp"
+#include "clothmix/sim/self_collision.hpp"
 
 namespace clothmix::sim::detail {
 
@@ -203,6 +204,8 @@ class ClothSystem {
   static constexpr int kMultigridReuseMargin = 2;
   std::vector<int> vertex_edge_start_;  // N + 1 offsets into vertex_edges_
   std::vector<int> vertex_edges_;       // edges around each vertex, ascending
+  // The repulsion's last pairs: a retry (same x and v, a shorter step) filters them.
+  mutable SelfProximityCache proximity_cache_;
   mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
   mutable std::vector<int> limiter_moved_;  // vertices the coupled projection moved in a sweep
   mutable std::vector<double> limiter_inv_mass_;  // the limiter's weights
