@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <optional>
 #include <utility>
 
 #include "clothmix/core/assert.hpp"
@@ -615,6 +616,37 @@ ProximitySetUp proximity_set_up(const Points& x, const Points& v, double h, doub
   return su;
 }
 
+// The repulsion's pair definitions (`self_proximity`), given a pair whose swept boxes overlap:
+// vertex i and triangle t, or edges e and f, within the radius or approaching to within it in h
+// (d − h · approach < radius, the approach along the closest points' direction); edge pairs only
+// with interior closest points. The pair when kept.
+std::optional<ProximityPair> vertex_triangle_pair(const Points& x, const Points& v, double h,
+                                                  const Triangles& F, int i, int t, double radius) {
+  const int k0 = F(0, t), k1 = F(1, t), k2 = F(2, t);
+  Vec3 bary;
+  const double d = point_triangle_distance(x.col(i), x.col(k0), x.col(k1), x.col(k2), &bary);
+  if (!(d > 0)) return std::nullopt;
+  const Vec3 n = (x.col(i) - (bary(0) * x.col(k0) + bary(1) * x.col(k1) + bary(2) * x.col(k2))) / d;
+  const Vec3 vrel = v.col(i) - (bary(0) * v.col(k0) + bary(1) * v.col(k1) + bary(2) * v.col(k2));
+  const double approach = -vrel.dot(n);
+  if (d >= radius && d - h * approach >= radius) return std::nullopt;
+  return ProximityPair{i, t, bary};
+}
+
+std::optional<EdgeProximityPair> edge_edge_pair(const Points& x, const Points& v, double h,
+                                                const Eigen::Matrix2Xi& E, int e, int f,
+                                                double radius) {
+  const int a0 = E(0, e), a1 = E(1, e), b0 = E(0, f), b1 = E(1, f);
+  double s, t;
+  const double d = segment_segment_distance(x.col(a0), x.col(a1), x.col(b0), x.col(b1), &s, &t);
+  if (!(d > 0) || !interior_edge_contact(s, t)) return std::nullopt;
+  const Vec3 n = ((1 - s) * x.col(a0) + s * x.col(a1) - (1 - t) * x.col(b0) - t * x.col(b1)) / d;
+  const Vec3 vrel = (1 - s) * v.col(a0) + s * v.col(a1) - (1 - t) * v.col(b0) - t * v.col(b1);
+  const double approach = -vrel.dot(n);
+  if (d >= radius && d - h * approach >= radius) return std::nullopt;
+  return EdgeProximityPair{e, f, s, t};
+}
+
 std::vector<ProximityPair> vertex_triangle_proximity(const Points& x, const Points& v, double h,
                                                      const ProximitySetUp& su, const Triangles& F,
                                                      double radius) {
@@ -659,18 +691,8 @@ std::vector<ProximityPair> vertex_triangle_proximity(const Points& x, const Poin
       cand = vertex_box_pairs(vswept, tswept, &vrel, &trel, F, su.cells);
     }
   }
-  for (const auto& [i, t] : cand) {
-    const int k0 = F(0, t), k1 = F(1, t), k2 = F(2, t);
-    Vec3 bary;
-    const double d = point_triangle_distance(x.col(i), x.col(k0), x.col(k1), x.col(k2), &bary);
-    if (!(d > 0)) continue;
-    const Vec3 n =
-        (x.col(i) - (bary(0) * x.col(k0) + bary(1) * x.col(k1) + bary(2) * x.col(k2))) / d;
-    const Vec3 vrel = v.col(i) - (bary(0) * v.col(k0) + bary(1) * v.col(k1) + bary(2) * v.col(k2));
-    const double approach = -vrel.dot(n);
-    if (d >= radius && d - h * approach >= radius) continue;
-    out.push_back({i, t, bary});
-  }
+  for (const auto& [i, t] : cand)
+    if (const auto p = vertex_triangle_pair(x, v, h, F, i, t, radius)) out.push_back(*p);
   return out;
 }
 
@@ -734,15 +756,7 @@ std::vector<EdgeProximityPair> edge_edge_proximity(const Points& x, const Points
       const double speed = (ve.hi - vf.lo).cwiseAbs().cwiseMax((vf.hi - ve.lo).cwiseAbs()).norm();
       if (gap - h * speed > cut) continue;
     }
-    const int a0 = E(0, e), a1 = E(1, e), b0 = E(0, f), b1 = E(1, f);
-    double s, t;
-    const double d = segment_segment_distance(x.col(a0), x.col(a1), x.col(b0), x.col(b1), &s, &t);
-    if (!(d > 0) || !interior_edge_contact(s, t)) continue;
-    const Vec3 n = ((1 - s) * x.col(a0) + s * x.col(a1) - (1 - t) * x.col(b0) - t * x.col(b1)) / d;
-    const Vec3 vrel = (1 - s) * v.col(a0) + s * v.col(a1) - (1 - t) * v.col(b0) - t * v.col(b1);
-    const double approach = -vrel.dot(n);
-    if (d >= radius && d - h * approach >= radius) continue;
-    out.push_back({e, f, s, t});
+    if (const auto p = edge_edge_pair(x, v, h, E, e, f, radius)) out.push_back(*p);
   }
   return out;
 }
@@ -815,27 +829,15 @@ const SelfProximity& SelfProximityCache::find(const Points& x, const Points& v, 
   for (const ProximityPair& p : held_.vertex_triangle) {
     const int k0 = F(0, p.triangle), k1 = F(1, p.triangle), k2 = F(2, p.triangle);
     if (!vertex_box({p.vertex}).overlaps(vertex_box({k0, k1, k2}))) continue;
-    Vec3 bary;
-    const double d =
-        point_triangle_distance(x.col(p.vertex), x.col(k0), x.col(k1), x.col(k2), &bary);
-    const Vec3 n =
-        (x.col(p.vertex) - (bary(0) * x.col(k0) + bary(1) * x.col(k1) + bary(2) * x.col(k2))) / d;
-    const Vec3 vrel =
-        v.col(p.vertex) - (bary(0) * v.col(k0) + bary(1) * v.col(k1) + bary(2) * v.col(k2));
-    const double approach = -vrel.dot(n);
-    if (d >= radius && d - h * approach >= radius) continue;
-    out_.vertex_triangle.push_back(p);
+    if (const auto q = vertex_triangle_pair(x, v, h, F, p.vertex, p.triangle, radius))
+      out_.vertex_triangle.push_back(*q);
   }
   for (const EdgeProximityPair& p : held_.edge_edge) {
-    const int a0 = E(0, p.edge_a), a1 = E(1, p.edge_a), b0 = E(0, p.edge_b), b1 = E(1, p.edge_b);
-    if (!vertex_box({a0, a1}).overlaps(vertex_box({b0, b1}))) continue;
-    double s, t;
-    const double d = segment_segment_distance(x.col(a0), x.col(a1), x.col(b0), x.col(b1), &s, &t);
-    const Vec3 n = ((1 - s) * x.col(a0) + s * x.col(a1) - (1 - t) * x.col(b0) - t * x.col(b1)) / d;
-    const Vec3 vrel = (1 - s) * v.col(a0) + s * v.col(a1) - (1 - t) * v.col(b0) - t * v.col(b1);
-    const double approach = -vrel.dot(n);
-    if (d >= radius && d - h * approach >= radius) continue;
-    out_.edge_edge.push_back(p);
+    if (!vertex_box({E(0, p.edge_a), E(1, p.edge_a)})
+             .overlaps(vertex_box({E(0, p.edge_b), E(1, p.edge_b)})))
+      continue;
+    if (const auto q = edge_edge_pair(x, v, h, E, p.edge_a, p.edge_b, radius))
+      out_.edge_edge.push_back(*q);
   }
   return out_;
 }

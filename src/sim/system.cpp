@@ -46,11 +46,11 @@ std::array<Eigen::Vector2d, 3> flatten(const Vec3& p0, const Vec3& p1, const Vec
 ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
   const auto& m = scene_.mesh;
   n_ = m.vertex_count();
-  auto_multigrid_ =
-      scene_.solver.preconditioner == PreconditionerType::Auto && n_ >= kAutoMultigridFromVertices;
-  scene_.solver.preconditioner = resolve_preconditioner(scene_.solver.preconditioner, n_);
-  kind_ = scene_.solver.preconditioner;
-  auto_multigrid_ = auto_multigrid_ && kind_ == PreconditionerType::SymmetricGaussSeidel;
+  // The preconditioner in use is kind_ (scene_.solver.preconditioner stays the scene's choice).
+  kind_ = resolve_preconditioner(scene_.solver.preconditioner, n_);
+  auto_multigrid_ = scene_.solver.preconditioner == PreconditionerType::Auto &&
+                    n_ >= kAutoMultigridFromVertices &&
+                    kind_ == PreconditionerType::SymmetricGaussSeidel;
   topo_ = mesh::build_topology(m.F, n_);
   rest_positions_ = m.V;
   const bool uv = m.has_uv();

@@ -674,6 +674,27 @@ SweptBox swept_box(const Points& x, const Points& x1, std::initializer_list<int>
   return b;
 }
 
+// Two lists of repulsion pairs are the same pairs, in the same order, field by field.
+void expect_same_pairs(const std::vector<ProximityPair>& got,
+                       const std::vector<ProximityPair>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t k = 0; k < want.size(); ++k) {
+    EXPECT_EQ(got[k].vertex, want[k].vertex);
+    EXPECT_EQ(got[k].triangle, want[k].triangle);
+    EXPECT_EQ(got[k].bary, want[k].bary);
+  }
+}
+void expect_same_pairs(const std::vector<EdgeProximityPair>& got,
+                       const std::vector<EdgeProximityPair>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t k = 0; k < want.size(); ++k) {
+    EXPECT_EQ(got[k].edge_a, want[k].edge_a);
+    EXPECT_EQ(got[k].edge_b, want[k].edge_b);
+    EXPECT_EQ(got[k].s, want[k].s);
+    EXPECT_EQ(got[k].t, want[k].t);
+  }
+}
+
 TEST(SelfCollision, ProximityPairsMatchTheirDefinitionPairByPair) {
   const double h = 1.0 / 24, radius = 0.01;
   // Moving as one (the candidates' boxes leave the common motion out) and moving apart.
@@ -734,23 +755,8 @@ TEST(SelfCollision, ProximityPairsMatchTheirDefinitionPairByPair) {
     const std::vector<ProximityPair> vt_alone = proximity_pairs(ts.x, ts.v, h, ts.F, radius);
     const std::vector<EdgeProximityPair> ee_alone =
         edge_proximity_pairs(ts.x, ts.v, h, ts.E, radius);
-    for (const auto* got : {&both.vertex_triangle, &vt_alone}) {
-      ASSERT_EQ(got->size(), vt.size());
-      for (std::size_t k = 0; k < vt.size(); ++k) {
-        EXPECT_EQ((*got)[k].vertex, vt[k].vertex);
-        EXPECT_EQ((*got)[k].triangle, vt[k].triangle);
-        EXPECT_EQ((*got)[k].bary, vt[k].bary);
-      }
-    }
-    for (const auto* got : {&both.edge_edge, &ee_alone}) {
-      ASSERT_EQ(got->size(), ee.size());
-      for (std::size_t k = 0; k < ee.size(); ++k) {
-        EXPECT_EQ((*got)[k].edge_a, ee[k].edge_a);
-        EXPECT_EQ((*got)[k].edge_b, ee[k].edge_b);
-        EXPECT_EQ((*got)[k].s, ee[k].s);
-        EXPECT_EQ((*got)[k].t, ee[k].t);
-      }
-    }
+    for (const auto* got : {&both.vertex_triangle, &vt_alone}) expect_same_pairs(*got, vt);
+    for (const auto* got : {&both.edge_edge, &ee_alone}) expect_same_pairs(*got, ee);
   }
 }
 
@@ -760,19 +766,8 @@ TEST(SelfCollision, ProximityPairsMatchTheirDefinitionPairByPair) {
 TEST(SelfCollision, ProximityCacheAnswersARetryAsANewSearch) {
   const double h = 1.0 / 24, radius = 0.01;
   const auto expect_same = [](const SelfProximity& got, const SelfProximity& want) {
-    ASSERT_EQ(got.vertex_triangle.size(), want.vertex_triangle.size());
-    for (std::size_t k = 0; k < want.vertex_triangle.size(); ++k) {
-      EXPECT_EQ(got.vertex_triangle[k].vertex, want.vertex_triangle[k].vertex);
-      EXPECT_EQ(got.vertex_triangle[k].triangle, want.vertex_triangle[k].triangle);
-      EXPECT_EQ(got.vertex_triangle[k].bary, want.vertex_triangle[k].bary);
-    }
-    ASSERT_EQ(got.edge_edge.size(), want.edge_edge.size());
-    for (std::size_t k = 0; k < want.edge_edge.size(); ++k) {
-      EXPECT_EQ(got.edge_edge[k].edge_a, want.edge_edge[k].edge_a);
-      EXPECT_EQ(got.edge_edge[k].edge_b, want.edge_edge[k].edge_b);
-      EXPECT_EQ(got.edge_edge[k].s, want.edge_edge[k].s);
-      EXPECT_EQ(got.edge_edge[k].t, want.edge_edge[k].t);
-    }
+    expect_same_pairs(got.vertex_triangle, want.vertex_triangle);
+    expect_same_pairs(got.edge_edge, want.edge_edge);
   };
   for (const auto& [common, spread] :
        {std::pair{Vec3(0.3, -1.0, 0.2), 0.15}, std::pair{Vec3::Zero().eval(), 0.3}}) {
