@@ -3,7 +3,8 @@
 //                      [--material M] [--seed K]
 //                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
 //                      [--refactor-its N] [--tol X]
-//                      [--sweeps N] [--levels N] [--held-weight W] [--strain-limit S]
+//                      [--sweeps N] [--levels N] [--held-weight W] [--pin-ramp K]
+//                      [--strain-limit S]
 //                      [--self-strain-check 0|1] [--self-strain-rounds N]
 //                      [--self-edge-edge 0|1] [--hash]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
@@ -55,6 +56,7 @@ int main(int argc, char** argv) {
   int sweeps = -1;        // solver.strain_limit_sweeps override
   int levels = -1;        // solver.strain_limit_levels override
   double held = -1;       // solver.limiter_held_weight override
+  int pin_ramp = -1;      // solver.limiter_pin_ramp override
   double limit = -1;      // material.strain_limit override (a fraction: 0.008 = 0.8 %)
   int self_rounds = -1;   // solver.self_strain_rounds override
   int self_check = -1;    // solver.self_strain_check override (0 / 1)
@@ -88,6 +90,8 @@ int main(int argc, char** argv) {
       levels = std::atoi(argv[++i]);
     else if (a == "--held-weight" && i + 1 < argc)
       held = std::atof(argv[++i]);
+    else if (a == "--pin-ramp" && i + 1 < argc)
+      pin_ramp = std::atoi(argv[++i]);
     else if (a == "--strain-limit" && i + 1 < argc)
       limit = std::atof(argv[++i]);
     else if (a == "--self-strain-rounds" && i + 1 < argc)
@@ -103,7 +107,7 @@ int main(int argc, char** argv) {
                  "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
                  "[--material M] [--seed K] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] "
                  "[--refactor N] [--refactor-its N] [--tol X] [--sweeps N] [--levels N] "
-                 "[--held-weight W] [--strain-limit S] [--self-strain-check 0|1] "
+                 "[--held-weight W] [--pin-ramp K] [--strain-limit S] [--self-strain-check 0|1] "
                  "[--self-strain-rounds N] [--self-edge-edge 0|1] [--hash]\n");
       return 2;
     }
@@ -136,6 +140,7 @@ int main(int argc, char** argv) {
       if (sweeps >= 0) scene.solver.strain_limit_sweeps = sweeps;
       if (levels >= 0) scene.solver.strain_limit_levels = levels;
       if (held >= 0) scene.solver.limiter_held_weight = held;
+      if (pin_ramp >= 0) scene.solver.limiter_pin_ramp = pin_ramp;
       if (limit >= 0) scene.material.strain_limit = limit;
       if (self_check >= 0) scene.solver.self_strain_check = self_check != 0;
       if (self_rounds >= 0) scene.solver.self_strain_rounds = self_rounds;

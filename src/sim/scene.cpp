@@ -515,6 +515,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     so.strain_limit_levels =
         static_cast<int>(sr.integer_or("strain_limit_levels", so.strain_limit_levels, 0, 30));
     so.limiter_held_weight = sr.number_or("limiter_held_weight", so.limiter_held_weight, 0, 1);
+    so.limiter_pin_ramp =
+        static_cast<int>(sr.integer_or("limiter_pin_ramp", so.limiter_pin_ramp, 0, 1000));
     so.static_friction_speed =
         sr.number_or("static_friction_speed", so.static_friction_speed, 1e-9, 1);
     so.landing_levels = static_cast<int>(sr.integer_or("landing_levels", so.landing_levels, 0, 6));
@@ -531,7 +533,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     sr.finish(
         "cg_tolerance, cg_max_iterations, max_halvings, thickness, max_speed, "
         "preconditioner, refactor_interval, refactor_iterations, strain_limit_sweeps, "
-        "strain_limit_levels, limiter_held_weight, landing_levels, landing_over_band, "
+        "strain_limit_levels, limiter_held_weight, limiter_pin_ramp, landing_levels, "
+        "landing_over_band, "
         "static_friction_speed, self_collision, "
         "self_thickness, self_friction, self_sweeps, self_strain_check, self_repulsion, "
         "self_strain_rounds, self_edge_edge");

@@ -90,6 +90,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                  {"strain_limit_sweeps", s.strain_limit_sweeps},
                  {"strain_limit_levels", s.strain_limit_levels},
                  {"limiter_held_weight", s.limiter_held_weight},
+                 {"limiter_pin_ramp", s.limiter_pin_ramp},
                  {"static_friction_speed", s.static_friction_speed},
                  {"self_collision", s.self_collision}};
   if (s.self_collision) {

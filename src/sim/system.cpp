@@ -132,6 +132,36 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
 
   build_limiter_chains();
 
+  // The limiter's weights near the pins: hops over the mesh edges from the nearest pinned vertex
+  // (breadth first), a vertex k < ramp hops away weighted k / ramp.
+  const int ramp = scene_.solver.limiter_pin_ramp;
+  if (ramp > 1) {
+    std::vector<int> hops(static_cast<std::size_t>(n_), -1);
+    std::vector<int> order;
+    for (Index i = 0; i < n_; ++i)
+      if (pinned_[static_cast<std::size_t>(i)] >= 0) {
+        hops[static_cast<std::size_t>(i)] = 0;
+        order.push_back(static_cast<int>(i));
+      }
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const int vtx = order[k];
+      const int next = hops[static_cast<std::size_t>(vtx)] + 1;
+      if (next >= ramp) break;  // breadth first: every vertex after this one is as far or further
+      for (int q = vertex_edge_start_[static_cast<std::size_t>(vtx)];
+           q < vertex_edge_start_[static_cast<std::size_t>(vtx) + 1]; ++q) {
+        const int f = vertex_edges_[static_cast<std::size_t>(q)];
+        const int w = topo_.edges(0, f) == vtx ? topo_.edges(1, f) : topo_.edges(0, f);
+        if (hops[static_cast<std::size_t>(w)] >= 0) continue;
+        hops[static_cast<std::size_t>(w)] = next;
+        order.push_back(w);
+        if (limiter_pin_scale_.empty())
+          limiter_pin_scale_.assign(static_cast<std::size_t>(n_), 1.0);
+        limiter_pin_scale_[static_cast<std::size_t>(w)] =
+            static_cast<double>(next) / static_cast<double>(ramp);
+      }
+    }
+  }
+
   // Sparsity pattern: every vertex pair in a triangle or a bending stencil, as full 3×3 blocks.
   std::vector<std::vector<int>> nbr(static_cast<std::size_t>(n_));
   for (Index i = 0; i < n_; ++i) nbr[static_cast<std::size_t>(i)].push_back(static_cast<int>(i));
@@ -971,6 +1001,18 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
     const bool hold = held && (*held)[static_cast<std::size_t>(i)];
     inv[static_cast<std::size_t>(i)] = pin ? 0.0 : (hold ? held_weight : 1.0) / mass_(i);
   }
+  // Heavier near the pins (solver.limiter_pin_ramp). A pinned corner that the wind's load
+  // stretches — the flag's hem at the pole, the solve leaving its first edge 12–14 % long — was
+  // otherwise met by the sweeps only halfway: every correction of the hem's next edge moved the
+  // vertex beside the pin back as far as the one after it, the sweeps settled at 10–11 % on that
+  // edge (192 sweeps; the coarse passes made it worse), and the steps were retried for strain
+  // over 10 %, at every step size down to h/8 (the 128×128 flag: 20 retries in 120 frames).
+  // Lighter further out, the hem's corrections move its outer vertices more and reach the free
+  // end; the weights stay per vertex (a projection weighted like the masses: pushing every
+  // correction outwards, ignoring the inner vertex, diverged within 30 sweeps).
+  if (!limiter_pin_scale_.empty())
+    for (Index i = 0; i < n_; ++i)
+      inv[static_cast<std::size_t>(i)] *= limiter_pin_scale_[static_cast<std::size_t>(i)];
   const auto queue_around = [&](int vtx, int e) {
     for (int k = vertex_edge_start_[static_cast<std::size_t>(vtx)];
          k < vertex_edge_start_[static_cast<std::size_t>(vtx) + 1]; ++k) {

@@ -171,6 +171,15 @@ TEST(Scene, LimiterHeldWeightKey) {
   EXPECT_EQ(e.where().key, "solver.limiter_held_weight");
 }
 
+TEST(Scene, LimiterPinRampKey) {
+  EXPECT_EQ(parse_scene(kMinimal, "min.toml").solver.limiter_pin_ramp, 4);
+  EXPECT_EQ(parse_scene(std::string(kMinimal) + "[solver]\nlimiter_pin_ramp = 0\n", "min.toml")
+                .solver.limiter_pin_ramp,
+            0);
+  const InputError e = parse_error(std::string(kMinimal) + "[solver]\nlimiter_pin_ramp = -1\n");
+  EXPECT_EQ(e.where().key, "solver.limiter_pin_ramp");
+}
+
 TEST(Scene, LandingSubStepKeys) {
   const Scene plain = parse_scene(kMinimal, "min.toml");
   EXPECT_EQ(plain.solver.landing_levels, 0);

@@ -128,6 +128,78 @@ TEST(ClothSystem, StrainLimiterCoarseLevelsShortenALongStrip) {
   EXPECT_LT(limited(Scene{}.solver.strain_limit_levels), (1 + 0.25) * limit + 1e-12);
 }
 
+// The 8×8 vertices at the top of the 64×64 flag's pole as its solve left them at t = 4.79 s
+// (`clothmix_sim_bench --frames 120 --res 64 --scenes flag --pin-ramp 0`: the first step retried
+// for strain), m from the top pinned vertex, row after row from the top, the pole's column first.
+// The wind's load left the top hem's first edge 12.1 % long. The patch's other sides are pinned
+// where they were, as the sheet beyond them held them. The limiter's sweeps with equal weights
+// settle with the hem's first edges over 10 % (the step was retried for that at every step size
+// down to h/8); with the vertices next to the pins heavier (`limiter_pin_ramp`, the default)
+// they reach well below it.
+TEST(ClothSystem, StrainLimiterWeighsTheVerticesNearThePinsHeavier) {
+  constexpr int kSide = 8;
+  const double solved[kSide * kSide][3] = {
+      0.0000000,  0.0000000,  0.0000000,  0.0345116,  -0.0053270, 0.0069197,  0.0643169,
+      -0.0172611, 0.0189769,  0.0927925,  -0.0289624, 0.0312712,  0.1198568,  -0.0425913,
+      0.0436822,  0.1463472,  -0.0564685, 0.0562893,  0.1729698,  -0.0700494, 0.0685085,
+      0.1992645,  -0.0839460, 0.0807356,  0.0000000,  -0.0190476, 0.0000000,  0.0324117,
+      -0.0239143, 0.0022795,  0.0639833,  -0.0323168, 0.0070651,  0.0933036,  -0.0424267,
+      0.0175260,  0.1221340,  -0.0531442, 0.0279182,  0.1487945,  -0.0666386, 0.0402725,
+      0.1752835,  -0.0800713, 0.0524875,  0.2010538,  -0.0944973, 0.0649748,  0.0000000,
+      -0.0380952, 0.0000000,  0.0292651,  -0.0415095, 0.0097398,  0.0590287,  -0.0499269,
+      0.0131882,  0.0888485,  -0.0606663, 0.0136236,  0.1179606,  -0.0707046, 0.0216714,
+      0.1472083,  -0.0814681, 0.0283332,  0.1742450,  -0.0941066, 0.0396339,  0.2017105,
+      -0.1064449, 0.0500964,  0.0000000,  -0.0571429, 0.0000000,  0.0307559,  -0.0576995,
+      -0.0008249, 0.0533439,  -0.0674642, 0.0185116,  0.0830409,  -0.0775528, 0.0205910,
+      0.1109242,  -0.0824078, 0.0350267,  0.1398390,  -0.0948684, 0.0397877,  0.1668642,
+      -0.1116839, 0.0387460,  0.1955651,  -0.1238599, 0.0453734,  0.0000000,  -0.0761905,
+      0.0000000,  0.0302062,  -0.0755239, -0.0087269, 0.0569478,  -0.0821943, 0.0066921,
+      0.0766417,  -0.0938072, 0.0282837,  0.1062334,  -0.1008818, 0.0365755,  0.1329274,
+      -0.1071729, 0.0526744,  0.1607334,  -0.1227632, 0.0530753,  0.1875504,  -0.1398831,
+      0.0519022,  0.0000000,  -0.0952381, 0.0000000,  0.0288246,  -0.0944521, -0.0128580,
+      0.0587620,  -0.0984586, -0.0034402, 0.0814217,  -0.1079656, 0.0164442,  0.1009410,
+      -0.1190720, 0.0385832,  0.1292787,  -0.1258549, 0.0508154,  0.1549844,  -0.1332741,
+      0.0679725,  0.1820270,  -0.1500620, 0.0671071,  0.0000000,  -0.1142857, 0.0000000,
+      0.0273371,  -0.1134786, -0.0160794, 0.0582740,  -0.1165430, -0.0099333, 0.0852701,
+      -0.1230587, 0.0053265,  0.1028692,  -0.1352502, 0.0287395,  0.1251333,  -0.1443931,
+      0.0492934,  0.1519877,  -0.1517949, 0.0642691,  0.1766651,  -0.1600746, 0.0824818,
+      0.0000000,  -0.1333333, 0.0000000,  0.0260133,  -0.1326119, -0.0181731, 0.0575614,
+      -0.1347091, -0.0160352, 0.0864350,  -0.1397752, -0.0039856, 0.1071036,  -0.1501396,
+      0.0176505,  0.1255411,  -0.1614470, 0.0408193,  0.1487802,  -0.1702126, 0.0605119,
+      0.1739123,  -0.1784503, 0.0779571};
+  Scene s;
+  s.name = "pole";
+  mesh::GridOptions g;
+  g.nx = g.ny = kSide;
+  g.width = (kSide - 1) * 2.0 / 63;
+  g.height = (kSide - 1) * 1.2 / 63;
+  g.plane = mesh::GridPlane::XY;
+  g.origin = Vec3::Zero();
+  s.mesh = mesh::make_grid(g);
+  ASSERT_NEAR((s.mesh.V.col(kSide) - Vec3(0, -1.2 / 63, 0)).norm(), 0.0, 1e-12);
+  PinSet pin;
+  Points x(3, kSide * kSide);
+  for (int r = 0; r < kSide; ++r)
+    for (int c = 0; c < kSide; ++c) {
+      const int i = r * kSide + c;
+      x.col(i) = Vec3(solved[i][0], solved[i][1], solved[i][2]);
+      if (c == 0 || c == kSide - 1 || r == kSide - 1) pin.vertices.push_back(i);
+    }
+  s.pins.push_back(pin);
+  const auto limited = [&](int ramp) {
+    Scene t = s;
+    t.solver.limiter_pin_ramp = ramp;
+    detail::ClothSystem sys(t);
+    Points y = x;
+    sys.limit_strain(y, t.material.strain_limit, t.solver.strain_limit_sweeps);
+    for (int v : pin.vertices) EXPECT_EQ(y.col(v), x.col(v));
+    return sys.max_strain(y);
+  };
+  EXPECT_GT(detail::ClothSystem(s).max_strain(x), 0.12);
+  EXPECT_GT(limited(0), s.material.max_strain);
+  EXPECT_LT(limited(Scene{}.solver.limiter_pin_ramp), 0.9 * s.material.max_strain);
+}
+
 TEST(ClothSimulator, AnimatedPinsFollowTheirPathExactly) {
   Scene s = small_sheet(6, 2.0);
   PinSet p;

@@ -164,6 +164,12 @@ struct SolverSettings {
   double limiter_held_weight = 0.2;  ///< the strain limiter moves a contact that static friction
                                      ///< holds this step with this fraction of its inverse mass
                                      ///< (0: never, 1: like a free vertex); see docs/simulation.md
+  /// The strain limiter weighs the vertices near the pins heavier: a vertex k edges from the
+  /// nearest pin, 0 < k < limiter_pin_ramp, moves with k / limiter_pin_ramp of its inverse mass,
+  /// so the limiter's corrections spread away from the anchor instead of being fought over next
+  /// to it (the flag's corner at the pole: docs/simulation.md, "The flag's pinned corner"). 0 or
+  /// 1: off.
+  int limiter_pin_ramp = 4;
   /// Landing sub-steps: while the cloth lands (a vertex became a collider contact in the step)
   /// and the solve left more than `landing_over_band` of the edges beyond material.strain_limit
   /// before the strain limiter, the step is redone in halves, down to 2^landing_levels sub-steps;

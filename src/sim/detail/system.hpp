@@ -83,7 +83,8 @@ class ClothSystem {
   /// (pinned vertices do not move); edges compressed below (1 − limit) l0 are lengthened likewise
   /// (cloth buckles rather than compresses). Stops after `sweeps` sweeps or once no edge is more
   /// than a quarter of the limit outside the band. Vertices with `held[i]` (optional, N; contacts
-  /// in static friction) move with `solver.limiter_held_weight` of their inverse mass. With
+  /// in static friction) move with `solver.limiter_held_weight` of their inverse mass, vertices
+  /// near the pins with less (`solver.limiter_pin_ramp`). With
   /// `solver.strain_limit_levels` > 0, sweeps that converge slowly are interleaved with coarse
   /// passes over segments of the mesh's straight lines (`limit_chains`); a call those passes leave
   /// unconverged and with a larger maximum strain than before the first of them is redone from
@@ -209,6 +210,9 @@ class ClothSystem {
   mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
   mutable std::vector<int> limiter_moved_;  // vertices the coupled projection moved in a sweep
   mutable std::vector<double> limiter_inv_mass_;  // the limiter's weights
+  // Per vertex: the fraction of its inverse mass the limiter moves it with for its distance from
+  // the pins (solver.limiter_pin_ramp); empty when no vertex is within the ramp.
+  std::vector<double> limiter_pin_scale_;
   // The limiter's positions and worklist before its first coarse pass (see `limit_strain`).
   mutable Points limiter_snapshot_;
   mutable std::vector<std::uint64_t> limiter_snapshot_queue_;
