@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "clothmix/core/assert.hpp"
+#include "sim/detail/block_product.hpp"
 
 namespace clothmix::sim {
 
@@ -145,43 +146,10 @@ void pack_symmetric(const Eigen::SparseMatrix<double>& A, SymmetricBlocks& s) {
   }
 }
 
-// y = A x from a half-stored symmetric block matrix: the diagonal blocks `diag(j)` and, per block
-// column j, the strictly upper blocks u[ustart[j] .. ustart[j + 1]) (9 values each, column-major,
-// double or float) at the scalar rows `rows`. Block A(i, j) gives y_i += A(i, j) x_j and
-// y_j += A(i, j)ᵀ x_i: half of the matrix is read.
-template <typename T, typename Diag>
-void half_stored_multiply(Index nb, const Diag& diag, const T* u, const int* ustart,
-                          const int* rows, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
-  y.setZero(3 * nb);
-  double* yp = y.data();
-  const double* xp = x.data();
-  for (Index j = 0; j < nb; ++j) {
-    const double x0 = xp[3 * j], x1 = xp[3 * j + 1], x2 = xp[3 * j + 2];
-    const double* m = diag(j);
-    double a0 = m[0] * x0 + m[3] * x1 + m[6] * x2;
-    double a1 = m[1] * x0 + m[4] * x1 + m[7] * x2;
-    double a2 = m[2] * x0 + m[5] * x1 + m[8] * x2;
-    for (int q = ustart[j]; q < ustart[j + 1]; ++q) {
-      const T* b = u + 9 * static_cast<std::size_t>(q);
-      const double* xi = xp + rows[q];
-      double* yi = yp + rows[q];
-      a0 += b[0] * xi[0] + b[1] * xi[1] + b[2] * xi[2];
-      a1 += b[3] * xi[0] + b[4] * xi[1] + b[5] * xi[2];
-      a2 += b[6] * xi[0] + b[7] * xi[1] + b[8] * xi[2];
-      yi[0] += b[0] * x0 + b[3] * x1 + b[6] * x2;
-      yi[1] += b[1] * x0 + b[4] * x1 + b[7] * x2;
-      yi[2] += b[2] * x0 + b[5] * x1 + b[8] * x2;
-    }
-    yp[3 * j] += a0;
-    yp[3 * j + 1] += a1;
-    yp[3 * j + 2] += a2;
-  }
-}
-
 // y = A x from the packed upper triangle (SymmetricBlocks).
 void symmetric_multiply(const SymmetricBlocks& s, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   const Index nb = static_cast<Index>(s.ustart.size()) - 1;
-  half_stored_multiply(
+  detail::half_stored_multiply(
       nb, [&](Index j) { return s.d.data() + 9 * j; }, s.u.data(), s.ustart.data(), s.urow.data(),
       x, y);
 }
@@ -449,9 +417,11 @@ PcgResult SgsPcg::solve(const Eigen::SparseMatrix<double>& A, const Eigen::Vecto
 // analyze() builds everything that depends only on the sparsity pattern: the aggregates of every
 // level, the block patterns of the tentative and smoothed prolongators P0 and P, of Pᵀ, of A P and
 // of the Galerkin matrices PᵀAP, and the ordering and symbolic factor of the coarsest matrix.
-// compute() then only fills values into those patterns (block Gustavson products without any
-// allocation or sorting) and factorizes the coarsest matrix numerically. All patterns are
-// structural (no value is ever dropped), so they do not depend on the values.
+// It also lists, per product, where each block product goes (product_plan, aggregate_sum_plan).
+// compute() then only fills values into those patterns (block Gustavson products streamed along
+// the lists, without any allocation, sorting or row look-up) and factorizes the coarsest matrix
+// numerically. All patterns are structural (no value is ever dropped), so they do not depend on
+// the values.
 
 namespace clothmix::sim {
 
@@ -547,51 +517,69 @@ Bsr product_pattern(const Bsr& A, const Bsr& B, std::vector<int>& mark) {
   return C;
 }
 
-// Zeroes block column b of C and records where each of its rows sits in `pos`.
-void clear_column(Bsr& C, int b, std::vector<int>& pos) {
-  for (int q = C.start[static_cast<std::size_t>(b)]; q < C.start[static_cast<std::size_t>(b) + 1];
-       ++q) {
-    pos[static_cast<std::size_t>(C.row[static_cast<std::size_t>(q)])] = q;
-    C.val[static_cast<std::size_t>(q)].setZero();
-  }
-}
-
-// The values of C = A B on C's pattern (product_pattern(A, B)). `pos`: scratch of A.rows.
-void product_values(const Bsr& A, const Bsr& B, Bsr& C, std::vector<int>& pos) {
+// For C = A B on C's pattern (product_pattern(A, B)): where each block product A(i, k) B(k, b)
+// goes, in the order Gustavson's loops form them (per block column b of B, per block B(k, b), per
+// block A(i, k) of column k): the place of block (i, b) within C's column b. Made once per
+// pattern, so that compute() streams the products without looking up a row. `pos`: scratch of
+// A.rows.
+std::vector<int> product_plan(const Bsr& A, const Bsr& B, const Bsr& C, std::vector<int>& pos) {
   pos.resize(static_cast<std::size_t>(A.rows));
+  std::vector<int> plan;
   for (int b = 0; b < B.cols; ++b) {
-    clear_column(C, b, pos);
+    const int c0 = C.start[static_cast<std::size_t>(b)];
+    for (int q = c0; q < C.start[static_cast<std::size_t>(b) + 1]; ++q)
+      pos[static_cast<std::size_t>(C.row[static_cast<std::size_t>(q)])] = q - c0;
     for (int q = B.start[static_cast<std::size_t>(b)]; q < B.start[static_cast<std::size_t>(b) + 1];
          ++q) {
-      const Mat3& bkb = B.val[static_cast<std::size_t>(q)];
       const int k = B.row[static_cast<std::size_t>(q)];
       for (int p = A.start[static_cast<std::size_t>(k)];
            p < A.start[static_cast<std::size_t>(k) + 1]; ++p)
-        C.val[static_cast<std::size_t>(
-                  pos[static_cast<std::size_t>(A.row[static_cast<std::size_t>(p)])])]
-            .noalias() += A.val[static_cast<std::size_t>(p)] * bkb;
+        plan.push_back(pos[static_cast<std::size_t>(A.row[static_cast<std::size_t>(p)])]);
     }
   }
+  return plan;
 }
 
-// The values of C = A P0 on C's pattern (product_pattern(A, P0)) for a P0 whose blocks are all
-// identities (the tentative prolongator): column a of C is the sum of A's columns in aggregate a,
-// block additions instead of 3×3 products (the same values: x · 1 + y · 0 + z · 0 = x). `pos`:
-// scratch of A.rows.
-void identity_product_values(const Bsr& A, const Bsr& P0, Bsr& C, std::vector<int>& pos) {
+// For C = A P0 (product_pattern(A, P0)) with P0 the tentative prolongator (one identity block
+// per row, in the aggregate's column): the slot of C that each block A(i, k), in A's order, adds
+// to, block (i, aggregate of k). Summed in A's order, each block of C gets its terms in the order
+// of Gustavson's loop over P0's column (the aggregate's columns k ascending). `pos`: scratch.
+std::vector<int> aggregate_sum_plan(const Bsr& A, const Bsr& P0, const Bsr& C,
+                                    std::vector<int>& pos) {
   pos.resize(static_cast<std::size_t>(A.rows));
+  std::vector<int> plan(A.row.size());
   for (int b = 0; b < P0.cols; ++b) {
-    clear_column(C, b, pos);
+    for (int q = C.start[static_cast<std::size_t>(b)]; q < C.start[static_cast<std::size_t>(b) + 1];
+         ++q)
+      pos[static_cast<std::size_t>(C.row[static_cast<std::size_t>(q)])] = q;
     for (int q = P0.start[static_cast<std::size_t>(b)];
          q < P0.start[static_cast<std::size_t>(b) + 1]; ++q) {
       const int k = P0.row[static_cast<std::size_t>(q)];
       for (int p = A.start[static_cast<std::size_t>(k)];
            p < A.start[static_cast<std::size_t>(k) + 1]; ++p)
-        C.val[static_cast<std::size_t>(
-            pos[static_cast<std::size_t>(A.row[static_cast<std::size_t>(p)])])] +=
-            A.val[static_cast<std::size_t>(p)];
+        plan[static_cast<std::size_t>(p)] =
+            pos[static_cast<std::size_t>(A.row[static_cast<std::size_t>(p)])];
     }
   }
+  return plan;
+}
+
+// One block column of C = A B: Σ_q A(:, rows[q]) B_q over B's column, its n blocks B_q at block
+// rows rows[q]. Into `col` (the column's `len` blocks in C's order), at the places `plan`
+// (product_plan(A, B, C)) lists from position t on, summed in product_plan's order; t is
+// advanced past the column.
+void product_column(const Bsr& A, const int* rows, const Mat3* bval, int n, const int* plan,
+                    std::size_t& t, Mat3* col, int len) {
+  for (int s = 0; s < len; ++s) col[s].setZero();
+  const int* start = A.start.data();
+  const Mat3* val = A.val.data();
+  const int* at = plan + t;
+  for (int q = 0; q < n; ++q) {
+    const detail::BlockTimes bkb(bval[q]);
+    const int k = rows[q];
+    for (int p = start[k], e = start[k + 1]; p < e; ++p) bkb.add_to(val[p], col[*at++]);
+  }
+  t = static_cast<std::size_t>(at - plan);
 }
 
 // The block pattern of Aᵀ; perm[q] is the slot of A's block q in it (its value is A.val[q]ᵀ).
@@ -752,14 +740,21 @@ struct BlockMultigrid::Impl {
   Index fine_rows = 0;
   std::vector<int> fine_outer, fine_inner;
   std::vector<int> fine_slot;  // scalar → block value slot of the finest level
+  bool fine_full = false;      // every block value of the finest level has one scalar (fine_slot)
   struct Level {
     Bsr A;                     // this level's matrix
     std::vector<int> diag;     // slot of each diagonal block
     std::vector<Mat3> dinv;    // block-diagonal inverse
     double omega = 0;          // smoothing weight 4 / (3 ρ(D⁻¹A))
     std::vector<int> agg;      // aggregate of each block (not on the coarsest)
-    Bsr P0, P, Pt, AP;         // prolongators, Pᵀ and A P (not on the coarsest)
+    Bsr P0, P, Pt;             // prolongators and Pᵀ (not on the coarsest)
+    Bsr AP;                    // the pattern of A P (its values are formed a column at a time)
     std::vector<int> pt_perm;  // P's blocks in Pt
+    // compute()'s products A P0, A P and Pᵀ (A P) on their fixed patterns (aggregate_sum_plan,
+    // product_plan).
+    std::vector<int> p_plan, ap_plan, c_plan;
+    std::vector<double> dblk;     // the diagonal blocks, 9 values each (column-major), contiguous
+    Eigen::VectorXd power_start;  // spectral_radius's start vector (unit length)
     // Gauss–Seidel smoother: the strictly upper blocks A(i, j), i < j, of each block column j,
     // packed (9 values each, column-major) in column order: ustart[j] .. ustart[j + 1].
     std::vector<int> ustart, urow, uslot;  // urow: 3 × the block row; uslot: the block in A.val
@@ -775,6 +770,7 @@ struct BlockMultigrid::Impl {
   SpMat coarse_matrix;  // the coarsest level as a scalar matrix
   Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> coarse;
   std::vector<int> scratch;
+  std::vector<Mat3> column;  // one block column of a level's A P (compute())
 
   // y = A x from the diagonal blocks and the packed strictly upper blocks `u` (the Gauss–Seidel
   // smoother's copy, float or double): reads half of the level matrix, a third of its bytes in
@@ -782,22 +778,17 @@ struct BlockMultigrid::Impl {
   template <typename T>
   static void packed_multiply(const Level& l, const T* u, const Eigen::VectorXd& x,
                               Eigen::VectorXd& y) {
-    half_stored_multiply(
-        l.A.cols,
-        [&](Index j) {
-          return l.A.val[static_cast<std::size_t>(l.diag[static_cast<std::size_t>(j)])].data();
-        },
-        u, l.ustart.data(), l.urow.data(), x, y);
+    detail::half_stored_multiply(
+        l.A.cols, [&](Index j) { return l.dblk.data() + 9 * j; }, u, l.ustart.data(), l.urow.data(),
+        x, y);
   }
 
-  // ρ(D⁻¹A) by a fixed number of power iterations from a fixed start (deterministic). With the
-  // Gauss–Seidel smoother the products use its packed copy of the level matrix (in float with
-  // single_precision: ρ of the matrix the smoother sweeps), else the full Bsr.
+  // ρ(D⁻¹A) by a fixed number of power iterations from a fixed start (deterministic,
+  // Level::power_start). With the Gauss–Seidel smoother the products use its packed copy of the
+  // level matrix (in float with single_precision: ρ of the matrix the smoother sweeps), else the
+  // full Bsr.
   double spectral_radius(const Level& l) const {
-    const Index n3 = 3 * static_cast<Index>(l.A.cols);
-    Eigen::VectorXd x(n3), y, t;
-    for (Index i = 0; i < n3; ++i) x(i) = 1.0 + 0.5 * std::sin(0.7 * static_cast<double>(i));
-    x.normalize();
+    Eigen::VectorXd x = l.power_start, y, t;
     double rho = 1;
     const bool packed = options.smoother == MultigridOptions::Smoother::GaussSeidel;
     for (int k = 0; k < 12; ++k) {
@@ -815,11 +806,14 @@ struct BlockMultigrid::Impl {
     return rho;
   }
 
-  // Inverses of the 3×3 diagonal blocks; false when one is not positive definite.
+  // Inverses of the 3×3 diagonal blocks, and the blocks' contiguous copy (Level::dblk); false
+  // when one is not positive definite.
   static bool invert_diagonal(Level& l) {
     l.dinv.resize(l.diag.size());
+    l.dblk.resize(9 * l.diag.size());
     for (std::size_t i = 0; i < l.diag.size(); ++i) {
       const Mat3& d = l.A.val[static_cast<std::size_t>(l.diag[i])];
+      std::copy(d.data(), d.data() + 9, l.dblk.begin() + static_cast<std::ptrdiff_t>(9 * i));
       const Mat3 sym = 0.5 * (d + d.transpose());
       Eigen::LLT<Mat3> llt(sym);
       if (llt.info() != Eigen::Success) return false;
@@ -1020,6 +1014,8 @@ void BlockMultigrid::analyze(const Eigen::SparseMatrix<double>& A_in) {
   m.levels.clear();
   m.levels.emplace_back();
   m.levels.back().A = block_pattern(A, m.fine_slot);
+  // The slots are distinct, so they cover all values when there are as many scalars as values.
+  m.fine_full = m.fine_slot.size() == 9 * m.levels.back().A.val.size();
   for (int lev = 0;; ++lev) {
     const std::size_t k = m.levels.size() - 1;
     const int n = m.levels[k].A.cols;
@@ -1054,6 +1050,10 @@ void BlockMultigrid::analyze(const Eigen::SparseMatrix<double>& A_in) {
     }
     Impl::Level& l = m.levels[k];
     l.agg = std::move(agg);
+    l.power_start.resize(3 * static_cast<Index>(n));
+    for (Index i = 0; i < 3 * n; ++i)
+      l.power_start(i) = 1.0 + 0.5 * std::sin(0.7 * static_cast<double>(i));
+    l.power_start.normalize();
     // The strictly upper blocks of every column, for the Gauss–Seidel smoother.
     l.ustart.assign(static_cast<std::size_t>(n) + 1, 0);
     l.urow.clear();
@@ -1085,6 +1085,14 @@ void BlockMultigrid::analyze(const Eigen::SparseMatrix<double>& A_in) {
     l.Pt = transpose_pattern(l.P, l.pt_perm);
     l.AP = product_pattern(l.A, l.P, m.scratch);
     Bsr coarse = product_pattern(l.Pt, l.AP, m.scratch);
+    l.p_plan = aggregate_sum_plan(l.A, l.P0, l.P, m.scratch);
+    l.ap_plan = product_plan(l.A, l.P, l.AP, m.scratch);
+    l.c_plan = product_plan(l.Pt, l.AP, coarse, m.scratch);
+    l.AP.val = {};
+    for (int b = 0; b < l.AP.cols; ++b)
+      m.column.resize(std::max(
+          m.column.size(), static_cast<std::size_t>(l.AP.start[static_cast<std::size_t>(b) + 1] -
+                                                    l.AP.start[static_cast<std::size_t>(b)])));
     m.levels.emplace_back();
     m.levels.back().A = std::move(coarse);
   }
@@ -1100,12 +1108,18 @@ bool BlockMultigrid::compute(const Eigen::SparseMatrix<double>& A_in) {
   if (m.missing_diagonal) return false;
   {
     Bsr& f = m.levels.front().A;
-    for (auto& b : f.val) b.setZero();
     double* fv = f.val.front().data();
     const double* av = A.valuePtr();
     // Mat3 is a plain column-major 3×3 of doubles; the blocks are contiguous in the vector.
     static_assert(sizeof(Mat3) == 9 * sizeof(double));
-    for (std::size_t q = 0; q < m.fine_slot.size(); ++q) fv[m.fine_slot[q]] += av[q];
+    if (m.fine_full) {
+      // Full blocks (the cloth systems): each value is its one scalar, summed from zero (0 + a,
+      // so that −0 is +0 as from the zeroed values below) without a pass zeroing the values.
+      for (std::size_t q = 0; q < m.fine_slot.size(); ++q) fv[m.fine_slot[q]] = 0.0 + av[q];
+    } else {
+      for (auto& b : f.val) b.setZero();
+      for (std::size_t q = 0; q < m.fine_slot.size(); ++q) fv[m.fine_slot[q]] += av[q];
+    }
   }
   for (std::size_t k = 0; k < m.levels.size(); ++k) {
     Impl::Level& l = m.levels[k];
@@ -1139,33 +1153,47 @@ bool BlockMultigrid::compute(const Eigen::SparseMatrix<double>& A_in) {
     // the cycle to stay positive definite: ω ρ < 2; ω also smooths the prolongator below).
     const double rho = 1.25 * m.spectral_radius(l);
     l.omega = 4.0 / (3.0 * rho);
-    // Smoothed prolongator P = P0 − ω D⁻¹ A P0.
-    identity_product_values(l.A, l.P0, l.P, m.scratch);
-    for (int a = 0; a < l.P.cols; ++a)
-      for (int q = l.P.start[static_cast<std::size_t>(a)];
-           q < l.P.start[static_cast<std::size_t>(a) + 1]; ++q) {
+    // Smoothed prolongator P = P0 − ω D⁻¹ A P0. A P0 sums each aggregate's columns of A (block
+    // additions instead of products with P0's identity blocks: x · 1 + y · 0 + z · 0 = x), in one
+    // pass over A in its order; then each block (with single_precision rounded to float, the
+    // cycle's copy in pf) and its transpose in Pᵀ.
+    for (auto& b : l.P.val) b.setZero();
+    for (std::size_t p = 0; p < l.A.val.size(); ++p) l.P.val[l.p_plan[p]] += l.A.val[p];
+    const bool round =
+        m.options.smoother == MultigridOptions::Smoother::GaussSeidel && m.options.single_precision;
+    if (round) l.pf.resize(9 * l.P.val.size());
+    for (int a = 0; a < l.P.cols; ++a) {
+      const int q0 = l.P.start[static_cast<std::size_t>(a)];
+      const int q1 = l.P.start[static_cast<std::size_t>(a) + 1];
+      for (int q = q0; q < q1; ++q) {
         const int i = l.P.row[static_cast<std::size_t>(q)];
         Mat3& b = l.P.val[static_cast<std::size_t>(q)];
         b = (-l.omega * l.dinv[static_cast<std::size_t>(i)] * b).eval();
         if (l.agg[static_cast<std::size_t>(i)] == a) b += Mat3::Identity();
-      }
-    if (m.options.smoother == MultigridOptions::Smoother::GaussSeidel &&
-        m.options.single_precision) {
-      l.pf.resize(9 * l.P.val.size());
-      for (std::size_t q = 0; q < l.P.val.size(); ++q) {
-        double* b = l.P.val[q].data();
-        for (int t = 0; t < 9; ++t) {
-          const float f = static_cast<float>(b[t]);
-          l.pf[9 * q + static_cast<std::size_t>(t)] = f;
-          b[t] = f;
-        }
+        if (round)
+          for (int e = 0; e < 9; ++e) {
+            const float f = static_cast<float>(b.data()[e]);
+            l.pf[9 * static_cast<std::size_t>(q) + static_cast<std::size_t>(e)] = f;
+            b.data()[e] = f;
+          }
+        l.Pt.val[static_cast<std::size_t>(l.pt_perm[static_cast<std::size_t>(q)])] = b.transpose();
       }
     }
-    for (std::size_t q = 0; q < l.P.val.size(); ++q)
-      l.Pt.val[static_cast<std::size_t>(l.pt_perm[q])] = l.P.val[q].transpose();
-    // Galerkin coarse matrix Pᵀ (A P).
-    product_values(l.A, l.P, l.AP, m.scratch);
-    product_values(l.Pt, l.AP, m.levels[k + 1].A, m.scratch);
+    // Galerkin coarse matrix Pᵀ (A P), a block column at a time: column b of A P (kept only while
+    // its column of the coarse matrix is formed), then Pᵀ times it.
+    Bsr& C = m.levels[k + 1].A;
+    std::size_t ta = 0, tc = 0;
+    for (int b = 0; b < l.P.cols; ++b) {
+      const int q0 = l.P.start[static_cast<std::size_t>(b)];
+      const int s0 = l.AP.start[static_cast<std::size_t>(b)];
+      const int ns = l.AP.start[static_cast<std::size_t>(b) + 1] - s0;
+      const int c0 = C.start[static_cast<std::size_t>(b)];
+      product_column(l.A, l.P.row.data() + q0, l.P.val.data() + q0,
+                     l.P.start[static_cast<std::size_t>(b) + 1] - q0, l.ap_plan.data(), ta,
+                     m.column.data(), ns);
+      product_column(l.Pt, l.AP.row.data() + s0, m.column.data(), ns, l.c_plan.data(), tc,
+                     C.val.data() + c0, C.start[static_cast<std::size_t>(b) + 1] - c0);
+    }
   }
   return false;  // not reached: the last level returns above
 }

@@ -29,6 +29,14 @@ Mat3 filtered_block(const Mat3& blk, const Mat3& si, const Mat3& sj, bool diagon
   return out;
 }
 
+// a −= b element by element: the values of Eigen's `a -= b`, in a loop the compiler vectorises
+// (GCC left Eigen's for the 9×9 element matrices out of line, two-wide steps that reloaded their
+// pointers at every step: 3 % of the 128×128 drape).
+template <typename M>
+void subtract(M& a, const M& b) {
+  for (Index e = 0; e < a.size(); ++e) a.data()[e] -= b.data()[e];
+}
+
 Eigen::Vector2d rest_uv(const mesh::TriMesh& m, int i) { return m.uv.col(i); }
 
 // Rest (u,v) of a triangle from its 3D rest positions, in the triangle's own plane.
@@ -290,14 +298,12 @@ Vec3 ClothSystem::wind_at(const Vec3& p, double t) const {
   return w.velocity * (1.0 + w.gust_amplitude * g) + w.turbulence * speed * turb;
 }
 
-void ClothSystem::add_block(const BlockRef& ref, const Eigen::Ref<const Eigen::MatrixXd>& H, int r0,
-                            int c0, double* values) const {
-  for (int c = 0; c < 3; ++c) {
-    double* col = values + ref.o[static_cast<std::size_t>(c)];
-    col[0] += H(r0, c0 + c);
-    col[1] += H(r0 + 1, c0 + c);
-    col[2] += H(r0 + 2, c0 + c);
-  }
+template <typename Matrix>
+void ClothSystem::add_block(const BlockRef& ref, const Matrix& H, int r0, int c0,
+                            double* values) const {
+  for (int c = 0; c < 3; ++c)
+    Eigen::Map<Vec3>(values + ref.o[static_cast<std::size_t>(c)]) +=
+        H.template block<3, 1>(r0, c0 + c);
 }
 
 Vec3 ClothSystem::contact_impulse(int i, const Eigen::VectorXd& dv,
@@ -363,20 +369,20 @@ void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double
       const auto d = condition_damping(stretch_conditions(xl, rest), vl,
                                        mat.stretch_damping * mat.stretch_stiffness);
       fl += d.force;
-      D -= d.dforce_dv;
+      subtract(D, d.dforce_dv);
     }
     if (mat.shear_damping > 0) {
       const auto d = condition_damping(shear_conditions(xl, rest), vl,
                                        mat.shear_damping * mat.shear_stiffness);
       fl += d.force;
-      D -= d.dforce_dv;
+      subtract(D, d.dforce_dv);
     }
     if (air) {
       const Vec3 c = (xl.segment<3>(0) + xl.segment<3>(3) + xl.segment<3>(6)) / 3.0;
       const auto wr =
           wind_force(xl, vl, wind_at(c, t), w.air_density, w.drag_normal, w.drag_tangential);
       fl += wr.force;
-      D -= wr.dforce_dv;
+      subtract(D, wr.dforce_dv);
     }
     Al = h2 * K + h * D;
     const Vec9 bl = h * fl - h2 * K.lazyProduct(vl);
@@ -413,10 +419,10 @@ void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double
       for (int bb = 0; bb < 4; ++bb) {
         const auto& br =
             bend_blocks_[16 * k + 4 * static_cast<std::size_t>(a) + static_cast<std::size_t>(bb)];
-        for (int c = 0; c < 3; ++c) {
-          double* col = val + br.o[static_cast<std::size_t>(c)];
-          for (int r = 0; r < 3; ++r) col[r] += scale * K(3 * a + r, 3 * bb + c);
-        }
+        // Column pieces as Eigen maps: the same sums, two of the three in one packet.
+        for (int c = 0; c < 3; ++c)
+          Eigen::Map<Vec3>(val + br.o[static_cast<std::size_t>(c)]) +=
+              scale * K.block<3, 1>(3 * a, 3 * bb + c);
       }
     }
   }
@@ -887,7 +893,15 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
   const int* outer = A.outerIndexPtr();
   const double* av = A.valuePtr();
   double* tv = tilde_.valuePtr();
+  // S A S + (I − S) is A but for the blocks in the rows and columns of the constrained vertices:
+  // a copy of A's values, then those blocks filtered (`filtered_block`).
+  std::copy(av, av + A.nonZeros(), tv);
+  std::vector<char> filtered(static_cast<std::size_t>(n_));
+  for (Index i = 0; i < n_; ++i)
+    filtered[static_cast<std::size_t>(i)] = flt.s[static_cast<std::size_t>(i)] != Mat3::Identity();
   for (const auto& bp : all_blocks_) {
+    if (!filtered[static_cast<std::size_t>(bp.i)] && !filtered[static_cast<std::size_t>(bp.j)])
+      continue;
     Mat3 blk;
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r) blk(r, c) = av[outer[3 * bp.j + c] + bp.p + r];

@@ -1,6 +1,6 @@
 clothmix_add_test(sim_tests
-  SOURCES energies_test.cpp friction_test.cpp mpcg_test.cpp scene_test.cpp simulator_test.cpp
-    self_collision_test.cpp
+  SOURCES block_product_test.cpp energies_test.cpp friction_test.cpp mpcg_test.cpp scene_test.cpp
+    simulator_test.cpp self_collision_test.cpp
   LIBS clothmix_sim nlohmann_json::nlohmann_json)
 # The shipped scenes end to end: seconds in release, minutes under ASan, hence label `slow`.
 add_executable(sim_scene_tests scenes_test.cpp)

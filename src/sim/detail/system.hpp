@@ -129,8 +129,9 @@ class ClothSystem {
                      Eigen::SparseMatrix<double>& augmented) const;
   // The value offsets of block (a, b) when the pattern has it.
   bool find_block(int a, int b, BlockRef* out) const;
-  void add_block(const BlockRef& ref, const Eigen::Ref<const Eigen::MatrixXd>& H, int r0, int c0,
-                 double* values) const;
+  // values += the 3×3 block of H at (r0, c0) (H: a fixed-size element matrix).
+  template <typename Matrix>
+  void add_block(const BlockRef& ref, const Matrix& H, int r0, int c0, double* values) const;
   /// Rows 3i..3i+2 of A dv − b (A: the assembled `pattern_`).
   Vec3 contact_impulse(int i, const Eigen::VectorXd& dv, const Eigen::VectorXd& b) const;
 
