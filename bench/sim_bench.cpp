@@ -4,6 +4,7 @@
 //                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
 //                      [--refactor-its N] [--tol X]
 //                      [--sweeps N] [--levels N] [--held-weight W] [--pin-ramp K]
+//                      [--landing-levels L]
 //                      [--strain-limit S]
 //                      [--self-strain-check 0|1] [--self-strain-rounds N]
 //                      [--self-edge-edge 0|1] [--hash]
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
   int levels = -1;        // solver.strain_limit_levels override
   double held = -1;       // solver.limiter_held_weight override
   int pin_ramp = -1;      // solver.limiter_pin_ramp override
+  int landing = -1;       // solver.landing_levels override
   double limit = -1;      // material.strain_limit override (a fraction: 0.008 = 0.8 %)
   int self_rounds = -1;   // solver.self_strain_rounds override
   int self_check = -1;    // solver.self_strain_check override (0 / 1)
@@ -92,6 +94,8 @@ int main(int argc, char** argv) {
       held = std::atof(argv[++i]);
     else if (a == "--pin-ramp" && i + 1 < argc)
       pin_ramp = std::atoi(argv[++i]);
+    else if (a == "--landing-levels" && i + 1 < argc)
+      landing = std::atoi(argv[++i]);
     else if (a == "--strain-limit" && i + 1 < argc)
       limit = std::atof(argv[++i]);
     else if (a == "--self-strain-rounds" && i + 1 < argc)
@@ -107,7 +111,8 @@ int main(int argc, char** argv) {
                  "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
                  "[--material M] [--seed K] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] "
                  "[--refactor N] [--refactor-its N] [--tol X] [--sweeps N] [--levels N] "
-                 "[--held-weight W] [--pin-ramp K] [--strain-limit S] [--self-strain-check 0|1] "
+                 "[--held-weight W] [--pin-ramp K] [--landing-levels L] [--strain-limit S] "
+                 "[--self-strain-check 0|1] "
                  "[--self-strain-rounds N] [--self-edge-edge 0|1] [--hash]\n");
       return 2;
     }
@@ -141,6 +146,7 @@ int main(int argc, char** argv) {
       if (levels >= 0) scene.solver.strain_limit_levels = levels;
       if (held >= 0) scene.solver.limiter_held_weight = held;
       if (pin_ramp >= 0) scene.solver.limiter_pin_ramp = pin_ramp;
+      if (landing >= 0) scene.solver.landing_levels = landing;
       if (limit >= 0) scene.material.strain_limit = limit;
       if (self_check >= 0) scene.solver.self_strain_check = self_check != 0;
       if (self_rounds >= 0) scene.solver.self_strain_rounds = self_rounds;
