@@ -896,19 +896,22 @@ bool ClothSystem::refresh_preconditioner(const Eigen::SparseMatrix<double>& A, c
   // S A S + (I − S) is A but for the blocks in the rows and columns of the constrained vertices:
   // a copy of A's values, then those blocks filtered (`filtered_block`).
   std::copy(av, av + A.nonZeros(), tv);
-  std::vector<char> filtered(static_cast<std::size_t>(n_));
-  for (Index i = 0; i < n_; ++i)
-    filtered[static_cast<std::size_t>(i)] = flt.s[static_cast<std::size_t>(i)] != Mat3::Identity();
-  for (const auto& bp : all_blocks_) {
-    if (!filtered[static_cast<std::size_t>(bp.i)] && !filtered[static_cast<std::size_t>(bp.j)])
-      continue;
-    Mat3 blk;
-    for (int c = 0; c < 3; ++c)
-      for (int r = 0; r < 3; ++r) blk(r, c) = av[outer[3 * bp.j + c] + bp.p + r];
-    blk = filtered_block(blk, flt.s[static_cast<std::size_t>(bp.i)],
-                         flt.s[static_cast<std::size_t>(bp.j)], bp.i == bp.j);
-    for (int c = 0; c < 3; ++c)
-      for (int r = 0; r < 3; ++r) tv[outer[3 * bp.j + c] + bp.p + r] = blk(r, c);
+  if (!flt.s.empty() && flt.any_constrained) {
+    std::vector<char> filtered(static_cast<std::size_t>(n_));
+    for (Index i = 0; i < n_; ++i)
+      filtered[static_cast<std::size_t>(i)] =
+          flt.s[static_cast<std::size_t>(i)] != Mat3::Identity();
+    for (const auto& bp : all_blocks_) {
+      if (!filtered[static_cast<std::size_t>(bp.i)] && !filtered[static_cast<std::size_t>(bp.j)])
+        continue;
+      Mat3 blk;
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) blk(r, c) = av[outer[3 * bp.j + c] + bp.p + r];
+      blk = filtered_block(blk, flt.s[static_cast<std::size_t>(bp.i)],
+                           flt.s[static_cast<std::size_t>(bp.j)], bp.i == bp.j);
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) tv[outer[3 * bp.j + c] + bp.p + r] = blk(r, c);
+    }
   }
   if (kind == PreconditionerType::Multigrid) {
     if (!chol_analyzed_) multigrid_.analyze(tilde_);
@@ -1010,11 +1013,6 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
   auto& inv = limiter_inv_mass_;
   inv.resize(static_cast<std::size_t>(n_));
   const double held_weight = scene_.solver.limiter_held_weight;
-  for (Index i = 0; i < n_; ++i) {
-    const bool pin = pinned_[static_cast<std::size_t>(i)] >= 0;
-    const bool hold = held && (*held)[static_cast<std::size_t>(i)];
-    inv[static_cast<std::size_t>(i)] = pin ? 0.0 : (hold ? held_weight : 1.0) / mass_(i);
-  }
   // Heavier near the pins (solver.limiter_pin_ramp). A pinned corner that the wind's load
   // stretches — the flag's hem at the pole, the solve leaving its first edge 12–14 % long — was
   // otherwise met by the sweeps only halfway: every correction of the hem's next edge moved the
@@ -1024,9 +1022,13 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
   // Lighter further out, the hem's corrections move its outer vertices more and reach the free
   // end; the weights stay per vertex (a projection weighted like the masses: pushing every
   // correction outwards, ignoring the inner vertex, diverged within 30 sweeps).
-  if (!limiter_pin_scale_.empty())
-    for (Index i = 0; i < n_; ++i)
-      inv[static_cast<std::size_t>(i)] *= limiter_pin_scale_[static_cast<std::size_t>(i)];
+  for (Index i = 0; i < n_; ++i) {
+    const bool pin = pinned_[static_cast<std::size_t>(i)] >= 0;
+    const bool hold = held && (*held)[static_cast<std::size_t>(i)];
+    const double near_pin =
+        limiter_pin_scale_.empty() ? 1.0 : limiter_pin_scale_[static_cast<std::size_t>(i)];
+    inv[static_cast<std::size_t>(i)] = pin ? 0.0 : (hold ? held_weight : 1.0) / mass_(i) * near_pin;
+  }
   const auto queue_around = [&](int vtx, int e) {
     for (int k = vertex_edge_start_[static_cast<std::size_t>(vtx)];
          k < vertex_edge_start_[static_cast<std::size_t>(vtx) + 1]; ++k) {
