@@ -209,7 +209,7 @@ PcgResult filtered_pcg(const Eigen::SparseMatrix<double>& A, const Eigen::Vector
   precondition(r, c);
   apply_filter(c);
   double delta_new = r.dot(c);
-  const double tol2 = options.tolerance * options.tolerance * delta0;
+  const double tol2 = std::max(options.tolerance * options.tolerance * delta0, options.absolute);
   Eigen::VectorXd q(n3), s(n3);
   int it = 0;
   while (delta_new > tol2 && it < options.max_iterations) {
@@ -381,7 +381,7 @@ PcgResult SgsPcg::solve(const Eigen::SparseMatrix<double>& A, const Eigen::Vecto
   forward(r_, rh_);
   diag_mul(rh_, c_);
   double delta_new = rh_.dot(c_);
-  const double tol2 = options.tolerance * options.tolerance * delta0;
+  const double tol2 = std::max(options.tolerance * options.tolerance * delta0, options.absolute);
   int it = 0;
   while (delta_new > tol2 && it < options.max_iterations) {
     // q = (D̃ + L̃)⁻¹ Ã (D̃ + L̃ᵀ)⁻¹ c = t + (D̃ + L̃)⁻¹ (c − D̃ t), t = (D̃ + L̃ᵀ)⁻¹ c.

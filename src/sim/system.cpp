@@ -91,6 +91,7 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
   for (Index i = 0; i < n_; ++i) {
     if (!(mass_(i) > 0)) mass_(i) = 1e-6;  // isolated vertex: keep the system definite
   }
+  total_mass_ = mass_.sum();
 
   // Rest edge lengths.
   const Index ne = topo_.edges.cols();
@@ -582,6 +583,7 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   const auto kind = kind_;
   po.tolerance = resolve_cg_tolerance(scene_.solver.cg_tolerance, kind);
   po.max_iterations = scene_.solver.cg_max_iterations;
+  po.absolute = total_mass_ * kCgRestSpeed * kCgRestSpeed;
   Preconditioner pre;
   bool rebuilt = false;
   if (kind != PreconditionerType::BlockJacobi && kind != PreconditionerType::SymmetricGaussSeidel) {

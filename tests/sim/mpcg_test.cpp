@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
@@ -444,6 +446,48 @@ TEST(SgsPcg, NeedsFewerIterationsThanBlockJacobiOnAClothLikeGrid) {
       << r.report.iterations << " vs " << jac.report.iterations;
   EXPECT_LT((r.x - jac.x).norm() / jac.x.norm(), 1e-6);
   for (int v = 0; v < g; ++v) EXPECT_EQ(r.x(3 * v + 2), 0.125 * v);
+}
+
+// The absolute test stops a solve whose right-hand side is already within it (round-off) before
+// any iteration, for the plain and the SGS CG; a floor far below the relative target changes
+// nothing.
+TEST(FilteredPcg, AbsoluteToleranceStopsOnARoundOffRightHandSide) {
+  Rng rng(3);
+  const int g = 12, n = g * g;
+  const auto A = grid_system(g, rng);
+  const Filter f = first_row_pinned(g);
+  Filter free;  // no constraints: the pinned row's prescribed values are not round-off
+  const Eigen::VectorXd b = random_vector(3 * n, rng);
+  const Eigen::VectorXd tiny = 1e-13 * b;
+  SgsPcg sgs;
+  const auto plain = [&](const Eigen::VectorXd& rhs, const Filter& flt, PcgOptions o) {
+    return filtered_pcg(A, rhs, flt, o);
+  };
+  const auto sgs_solve = [&](const Eigen::VectorXd& rhs, const Filter& flt, PcgOptions o) {
+    return sgs.solve(A, rhs, flt, o);
+  };
+  for (const auto& solve :
+       {std::function<PcgResult(const Eigen::VectorXd&, const Filter&, PcgOptions)>(plain),
+        std::function<PcgResult(const Eigen::VectorXd&, const Filter&, PcgOptions)>(sgs_solve)}) {
+    PcgOptions rel{1e-3, 1000};
+    PcgOptions floor = rel;
+    floor.absolute = 1e-18;
+    EXPECT_GT(solve(tiny, free, rel).report.iterations, 2);  // the relative test chases it
+    const auto stopped = solve(tiny, free, floor);
+    EXPECT_EQ(stopped.report.iterations, 0);
+    EXPECT_TRUE(stopped.report.converged);
+    // b of order one: a floor of 1e-18 is far below tolerance² · δ0, the same solve bit for bit.
+    const auto a = solve(b, f, rel), c = solve(b, f, floor);
+    EXPECT_EQ(a.report.iterations, c.report.iterations);
+    EXPECT_TRUE(a.x == c.x);
+    // A floor above δ0: no iteration, and the pinned row is still exact.
+    PcgOptions high = rel;
+    high.absolute = 1e30;
+    const auto e = solve(b, f, high);
+    EXPECT_EQ(e.report.iterations, 0);
+    EXPECT_TRUE(e.report.converged);
+    for (int v = 0; v < g; ++v) EXPECT_EQ(e.x(3 * v + 2), 0.125 * v);
+  }
 }
 
 }  // namespace

@@ -361,10 +361,11 @@ TEST(ClothSystem, MultigridIsKeptWhileItsSolvesTakeOneOrTwoIterations) {
   EXPECT_EQ(sys.preconditioner_builds(), 6);
 }
 
-// A sheet lying on the ground: its filtered matrix hardly changes from step to step, so the
-// multigrid is kept although its solves take more than 2 iterations (the rule before rebuilt it
-// after every such solve: one build per step here); the pinned sheet in gusts above, whose matrix
-// moves by far more than 1 % a step, still gets one build per step.
+// A sheet lying on the ground, stretched 0.4 % in its plane, relaxes where it lies: its filtered
+// matrix hardly changes from step to step, so the multigrid is kept although its solves take 3–9
+// iterations (the rule before rebuilt it after every such solve: one build per step here); the
+// pinned sheet in gusts above, whose matrix moves by far more than 1 % a step, still gets one build
+// per step. (Unstretched, the sheet lies still and its solves stop at once: the next test.)
 TEST(ClothSystem, MultigridIsKeptWhileTheSheetRestsOnTheGround) {
   Scene s = small_sheet(24, 0.0);  // 576 vertices: a two-level multigrid
   s.colliders.push_back(Collider{});
@@ -372,6 +373,8 @@ TEST(ClothSystem, MultigridIsKeptWhileTheSheetRestsOnTheGround) {
   for (Index i = 0; i < s.mesh.vertex_count(); ++i) s.mesh.V(1, i) = s.solver.thickness;
   detail::ClothSystem sys(s);
   Points x = sys.pinned_start_positions(), v = Points::Zero(3, x.cols());
+  x.row(0) *= 1.004;
+  x.row(2) *= 1.004;
   Eigen::VectorXd accel, normal_force;
   const double h = 1.0 / 24;
   int kept_after_slow = 0, last = 0, builds = 0;
@@ -392,6 +395,36 @@ TEST(ClothSystem, MultigridIsKeptWhileTheSheetRestsOnTheGround) {
   EXPECT_GE(kept_after_slow, 8);  // kept after solves of 3+ iterations
   EXPECT_LE(builds, 4);
   EXPECT_LT(sys.kinetic_energy(v), 1e-6);  // and the sheet did rest
+}
+
+// A sheet lying still on the ground: the right-hand side of its solve is round-off, and the CG
+// stops at once on the absolute test (`PcgOptions::absolute`) instead of running 3–5 iterations
+// to shrink the round-off by the relative tolerance; the sheet stays where it lies.
+TEST(ClothSystem, SheetLyingStillTakesNoCgIterations) {
+  for (const auto kind :
+       {PreconditionerType::SymmetricGaussSeidel, PreconditionerType::Multigrid}) {
+    Scene s = small_sheet(24, 0.0);
+    s.colliders.push_back(Collider{});
+    s.solver.preconditioner = kind;
+    for (Index i = 0; i < s.mesh.vertex_count(); ++i) s.mesh.V(1, i) = s.solver.thickness;
+    detail::ClothSystem sys(s);
+    const Points x0 = sys.pinned_start_positions();
+    Points x = x0, v = Points::Zero(3, x.cols());
+    Eigen::VectorXd normal_force;
+    const double h = 1.0 / 24;
+    int iterations = 0;
+    for (int k = 0; k < 24; ++k) {
+      auto r = sys.step(x, v, h * k, h, normal_force.size() ? &normal_force : nullptr);
+      ASSERT_TRUE(r.acceptable()) << r.problem;
+      iterations += r.cg_iterations;
+      normal_force = r.normal_force;
+      x = r.x;
+      v = r.v;
+    }
+    EXPECT_EQ(iterations, 0) << static_cast<int>(kind);
+    EXPECT_LT((x - x0).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT(sys.kinetic_energy(v), 1e-12);
+  }
 }
 
 TEST(ClothSimulator, DivergenceReportsTheFrameAndCanKeepPartialFrames) {

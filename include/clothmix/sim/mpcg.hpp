@@ -25,7 +25,11 @@ struct Filter {
 
 struct PcgOptions {
   double tolerance = 1e-3;  ///< stop when rᵀP⁻¹r ≤ tolerance² · (Sb)ᵀP⁻¹(Sb)
+  /// ... or when rᵀP⁻¹r ≤ absolute (0: never). With A ≈ M, rᵀP⁻¹r ≈ eᵀAe for the error e of x:
+  /// for the cloth's velocity change, twice the kinetic energy of the error (kg m²/s²). A relative
+  /// test alone chases round-off when Sb itself is round-off (a sheet lying still).
   int max_iterations = 500;
+  double absolute = 0;
 };
 
 struct PcgReport {

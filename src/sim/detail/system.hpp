@@ -139,6 +139,13 @@ class ClothSystem {
   Index n_ = 0;
   mesh::Topology topo_;
   Eigen::VectorXd mass_;
+  double total_mass_ = 0;  // Σ mass_, kg
+  /// The CG also stops once its residual says the velocity change is within kCgRestSpeed (m/s,
+  /// mass-weighted RMS) of the solution: rᵀP⁻¹r ≤ Σm · kCgRestSpeed² (`PcgOptions::absolute`).
+  /// The relative test alone ran 4–5 iterations on round-off for a sheet lying still (the 128×128
+  /// drop without landing sub-steps, frames 60–119: (Sb)ᵀP⁻¹(Sb) ≈ 1e-21); 1e-6 m/s moves a vertex
+  /// 0.04 µm in a 1/24 s step. Moving cloth never gets near it: its Sb is 1e-3–10.
+  static constexpr double kCgRestSpeed = 1e-6;
   Eigen::VectorXd rest_lengths_;
   std::vector<TriangleRest> tri_rest_;
   std::vector<EdgeRest> edge_rest_;
