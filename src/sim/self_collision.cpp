@@ -39,18 +39,37 @@ struct Box {
 // cells per axis (a wrapped collision only adds candidates, which the exact box test removes).
 // Either way the ids of a cell come in the order of their boxes: deterministic, no iteration
 // over a hash table. Built in two passes over the boxes (the block and the counts, then the
-// ids), nothing stored per (cell, id) entry but the id; the arrays are kept per thread from one
-// hash to the next (at 128×128 fresh ones cost a page fault per 4 KiB on every build).
+// ids), nothing stored per (cell, id) entry but the id and three bits; the arrays are kept per
+// thread from one hash to the next (at 128×128 fresh ones cost a page fault per 4 KiB on every
+// build).
+//
+// A box spans several cells, so a query meets most ids more than once (4.5 times each at
+// 128×128 with the cells as asked: 11 million visits a hash for 2.5 million distinct ids). In the
+// dense block each entry carries, per axis, whether its cell is the first of its box's cells along
+// that axis: a query then takes an id only in the first cell that both boxes span (along each axis
+// the query's first cell or the id's), each id once, without the per-query `seen` array the callers
+// kept (a random read and write per visit) — the same ids, hence once sorted the same pairs. The
+// sparse form (keys that may wrap, cells that may alias) keeps the `seen` stamps.
 class CellHash {
  public:
-  /// Cells of size cell(a) along axis a.
-  explicit CellHash(const Vec3& cell) : inv_(cell.cwiseInverse()), buf_(take_buffers()) {}
+  /// Cells of size kScale · cell(a) along axis a.
+  explicit CellHash(const Vec3& cell) : inv_(cell.cwiseInverse() / kScale), buf_(take_buffers()) {}
   ~CellHash() { give_back(std::move(buf_)); }
+
+  // The cells are larger than the callers ask for (about a box long, `axis_cells`): fewer ids met
+  // more than once, more met that do not overlap. With the repeats cheap to turn away (the first
+  // cells' bits), times of the broad phase (`edge_box_pairs`, `vertex_box_pairs`, interleaved
+  // call by call against the cells as asked, the same pairs) at 128×128: 0.95 and 1.0 at scale 1,
+  // 0.80 and 0.89 at 1.25, 0.80 and 0.86 at 1.5, 0.80 and 0.90 at 1.75, 0.81 and 0.88 at 2,
+  // 0.80 and 0.92 at 2.5, 0.91 and 0.99 at 3; at 64×64, 0.95 and 1.03 at 1, 0.90 and 0.99 at
+  // 1.5. The cells change only how the ids are bucketed, never the pairs or their order.
+  static constexpr double kScale = 1.5;
   CellHash(const CellHash&) = delete;
   CellHash& operator=(const CellHash&) = delete;
 
-  /// Stores the id k of every finite box boxes[k].
+  /// Stores the id k of every finite box boxes[k] (k < 2^28).
   void build(const std::vector<Box>& boxes) {
+    CLOTHMIX_ASSERT(boxes.size() < (std::size_t{1} << 28), "CellHash: too many boxes");
     std::size_t n = 0;
     for (const Box& b : boxes) {
       if (!b.finite()) continue;
@@ -81,15 +100,16 @@ class CellHash {
       // the last box back, each one before the cell's end, which leaves start[c] at its first.
       start.assign(static_cast<std::size_t>(total) + 1, 0);
       for (const Box& b : boxes)
-        if (b.finite()) for_cells(b, [&](std::size_t c) { ++start[c]; });
+        if (b.finite()) for_cells(b, [&](std::size_t c, int) { ++start[c]; });
       for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
       for (std::size_t k = boxes.size(); k-- > 0;)
         if (boxes[k].finite())
-          for_cells(boxes[k], [&](std::size_t c) {
-            sorted[static_cast<std::size_t>(--start[c])] = static_cast<int>(k);
+          for_cells(boxes[k], [&](std::size_t c, int first) {
+            sorted[static_cast<std::size_t>(--start[c])] = (static_cast<int>(k) << 3) | first;
           });
       return;
     }
+    buf_.seen.assign(boxes.size(), -1);
     std::vector<std::pair<std::int64_t, int>> entries;
     entries.reserve(n);
     for (std::size_t k = 0; k < boxes.size(); ++k) {
@@ -104,7 +124,7 @@ class CellHash {
     start.clear();
     keys_.clear();
     for (std::size_t e = 0; e < n; ++e) {
-      sorted[e] = entries[e].second;
+      sorted[e] = (entries[e].second << 3) | 7;
       if (e == 0 || entries[e].first != entries[e - 1].first) {
         keys_.push_back(entries[e].first);
         start.push_back(static_cast<int>(e));
@@ -113,36 +133,57 @@ class CellHash {
     start.push_back(static_cast<int>(n));
   }
 
-  /// Calls f(id) for every id above `above` stored in a cell that b overlaps (ids may repeat):
-  /// the ids of a cell ascend, so each cell is read from its end down to the first id not above
-  /// `above`.
+  /// Calls f(id) once for every id above `above` (−1: every id) stored in a cell that b
+  /// overlaps, in no particular order. The ids of a cell ascend, so each cell is read from its
+  /// end down to the first id not above `above`.
   template <class F>
-  void visit_above(const Box& b, int above, F&& f) const {
+  void visit_unique(const Box& b, int above, F&& f) {
+    if (empty_) return;
     const int* start = buf_.start.data();
     const int* sorted = buf_.sorted.data();
-    visit_cells(b, [&](std::size_t c) {
-      for (int e = start[c + 1] - 1; e >= start[c]; --e) {
-        const int id = sorted[e];
-        if (id <= above) break;
-        f(id);
+    const int stop = above * 8 + 7;  // entries (id << 3 | bits) not above it: ids not above
+    auto [lo, hi] = range(b);
+    if (!dense_) {
+      int* seen = buf_.seen.data();
+      const int q = query_++;
+      visit_cells(lo, hi, [&](std::size_t c) {
+        for (int e = start[c + 1] - 1; e >= start[c]; --e) {
+          const int id = sorted[e] >> 3;
+          if (id <= above) break;
+          int& last = seen[id];
+          if (last == q) continue;
+          last = q;
+          f(id);
+        }
+      });
+      return;
+    }
+    for (std::size_t a = 0; a < 3; ++a) {
+      lo[a] = std::max(lo[a], gmin_[a]);
+      hi[a] = std::min(hi[a], gmax_[a]);
+    }
+    // need: the axes along which this cell is not the query's first, where it has to be the id's.
+    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+      for (std::int64_t j = lo[1]; j <= hi[1]; ++j) {
+        const auto row = static_cast<std::size_t>(dense({{i, j, lo[2]}}));
+        const int need_ij = (i != lo[0] ? 1 : 0) | (j != lo[1] ? 2 : 0);
+        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
+          const std::size_t c = row + static_cast<std::size_t>(k - lo[2]);
+          const int need = need_ij | (k != lo[2] ? 4 : 0);
+          for (int e = start[c + 1] - 1; e >= start[c]; --e) {
+            const int entry = sorted[e];
+            if (entry <= stop) break;
+            if ((entry & need) == need) f(entry >> 3);
+          }
+        }
       }
-    });
-  }
-
-  /// Calls f(id) for every id stored in a cell that b overlaps (ids may repeat).
-  template <class F>
-  void visit(const Box& b, F&& f) const {
-    const int* start = buf_.start.data();
-    const int* sorted = buf_.sorted.data();
-    visit_cells(b, [&](std::size_t c) {
-      for (int e = start[c]; e < start[c + 1]; ++e) f(sorted[e]);
-    });
   }
 
  private:
   struct Buffers {
-    std::vector<int> start;   // ids of cell c: sorted[start[c] .. start[c + 1])
-    std::vector<int> sorted;  // ids grouped by cell
+    std::vector<int> start;   // entries of cell c: sorted[start[c] .. start[c + 1])
+    std::vector<int> sorted;  // id << 3 | bit a set when the cell is the box's first along axis a
+    std::vector<int> seen;    // sparse form: the last query that took each id
   };
   // Buffers of the hashes of this thread no longer in use (a stack: hashes may nest).
   static std::vector<Buffers>& pool() {
@@ -158,45 +199,35 @@ class CellHash {
   }
   static void give_back(Buffers&& b) { pool().push_back(std::move(b)); }
 
-  // Calls g(c) for every cell c of the dense block that b overlaps (b inside the block).
+  using Cell = std::array<std::int64_t, 3>;
+
+  // Calls g(c, first) for every cell c of the dense block that b overlaps (b inside the block),
+  // bit a of `first` set when c is b's first cell along axis a.
   template <class G>
   void for_cells(const Box& b, G&& g) const {
     const auto [lo, hi] = range(b);
     for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
       for (std::int64_t j = lo[1]; j <= hi[1]; ++j) {
         const auto row = static_cast<std::size_t>(dense({{i, j, lo[2]}}));
-        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) g(row + static_cast<std::size_t>(k - lo[2]));
+        const int first_ij = (i == lo[0] ? 1 : 0) | (j == lo[1] ? 2 : 0);
+        for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
+          g(row + static_cast<std::size_t>(k - lo[2]), first_ij | (k == lo[2] ? 4 : 0));
       }
   }
 
-  // Calls g(c) for every stored cell c that b overlaps.
+  // Calls g(c) for every stored cell c of the sparse form in the cells lo..hi.
   template <class G>
-  void visit_cells(const Box& b, G&& g) const {
-    if (empty_) return;
-    auto [lo, hi] = range(b);
-    if (dense_) {
-      for (std::size_t a = 0; a < 3; ++a) {
-        lo[a] = std::max(lo[a], gmin_[a]);
-        hi[a] = std::min(hi[a], gmax_[a]);
-      }
-    }
+  void visit_cells(const Cell& lo, const Cell& hi, G&& g) const {
     for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
       for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
         for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
-          std::size_t c;
-          if (dense_) {
-            c = static_cast<std::size_t>(dense({{i, j, k}}));
-          } else {
-            const std::int64_t kk = key(i, j, k);
-            const auto it = std::lower_bound(keys_.begin(), keys_.end(), kk);
-            if (it == keys_.end() || *it != kk) continue;
-            c = static_cast<std::size_t>(it - keys_.begin());
-          }
-          g(c);
+          const std::int64_t kk = key(i, j, k);
+          const auto it = std::lower_bound(keys_.begin(), keys_.end(), kk);
+          if (it == keys_.end() || *it != kk) continue;
+          g(static_cast<std::size_t>(it - keys_.begin()));
         }
   }
 
-  using Cell = std::array<std::int64_t, 3>;
   std::pair<Cell, Cell> range(const Box& b) const {
     Cell lo, hi;
     for (int a = 0; a < 3; ++a) {
@@ -221,6 +252,7 @@ class CellHash {
   Cell dim_{{0, 0, 0}};
   bool empty_ = true;
   bool dense_ = false;
+  int query_ = 0;                   // sparse form: the next query's stamp in buf_.seen
   std::vector<std::int64_t> keys_;  // sparse form: distinct keys, ascending
 };
 
@@ -265,19 +297,17 @@ std::vector<std::pair<int, int>> vertex_box_pairs(const std::vector<Box>& vbox,
   hash.build(tbox);
   std::vector<std::pair<int, int>> pairs;
   std::vector<int> cand;
-  std::vector<int> seen(tbox.size(), -1);  // last vertex that looked at t
   for (std::size_t ui = 0; ui < vbox.size(); ++ui) {
     const Box& b = vbox[ui];
     if (!b.finite() || (vbox2 && !(*vbox2)[ui].finite())) continue;
     cand.clear();
     const auto i = static_cast<Index>(ui);
     const int vi = static_cast<int>(ui);
-    hash.visit(b, [&](int t) {
-      int& last = seen[static_cast<std::size_t>(t)];
-      if (last == vi) return;
-      last = vi;
+    // The box test first: most triangles met do not overlap (about 2 in 3 at 128×128), and F is
+    // read for those that do only.
+    hash.visit_unique(b, -1, [&](int t) {
       const auto ut = static_cast<std::size_t>(t);
-      if (!incident(F, t, i) && b.overlaps(tbox[ut]) &&
+      if (b.overlaps(tbox[ut]) && !incident(F, t, i) &&
           (!vbox2 || ((*vbox2)[ui].overlaps((*tbox2)[ut]) && (*tbox2)[ut].finite())))
         cand.push_back(t);
     });
@@ -331,17 +361,13 @@ std::vector<std::pair<int, int>> edge_box_pairs(const std::vector<Box>& box,
   hash.build(box);
   std::vector<std::pair<int, int>> pairs;
   std::vector<int> cand;
-  std::vector<int> seen(static_cast<std::size_t>(ne), -1);  // last edge that looked at f
   for (Index e = 0; e < ne; ++e) {
     const Box& b = box[static_cast<std::size_t>(e)];
     if (!b.finite() || (also && !(*also)[static_cast<std::size_t>(e)].finite())) continue;
     cand.clear();
     const int ei = static_cast<int>(e);
     // Edges were added in ascending order: only those above e are read.
-    hash.visit_above(b, ei, [&](int f) {
-      int& last = seen[static_cast<std::size_t>(f)];
-      if (last == ei) return;
-      last = ei;
+    hash.visit_unique(b, ei, [&](int f) {
       const auto uf = static_cast<std::size_t>(f);
       if (b.overlaps(box[uf]) && !share_vertex(E, e, f) &&
           (!also ||

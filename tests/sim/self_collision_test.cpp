@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <tuple>
 
 #include <Eigen/Eigenvalues>
 
@@ -697,10 +698,14 @@ void expect_same_pairs(const std::vector<EdgeProximityPair>& got,
 
 TEST(SelfCollision, ProximityPairsMatchTheirDefinitionPairByPair) {
   const double h = 1.0 / 24, radius = 0.01;
-  // Moving as one (the candidates' boxes leave the common motion out) and moving apart.
-  for (const auto& [common, spread] :
-       {std::pair{Vec3(0.3, -1.0, 0.2), 0.15}, std::pair{Vec3::Zero().eval(), 0.3}}) {
-    const TwoSheets ts(common, spread, 7);
+  // Moving as one (the candidates' boxes leave the common motion out) and moving apart; then
+  // moving apart with the second sheet 30 km away, which leaves the hash's dense block too large
+  // (its sparse form, `CellHash`).
+  for (const auto& [common, spread, far] :
+       {std::tuple{Vec3(0.3, -1.0, 0.2), 0.15, 0.0}, std::tuple{Vec3::Zero().eval(), 0.3, 0.0},
+        std::tuple{Vec3::Zero().eval(), 0.3, 3e4}}) {
+    TwoSheets ts(common, spread, 7);
+    ts.x.rightCols(ts.x.cols() / 2).row(0).array() += far;
     const Points x1 = ts.x + h * ts.v;
     const auto kept = [&](double d, const Vec3& n, const Vec3& vrel) {
       return !(d >= radius && d - h * (-vrel.dot(n)) >= radius);
