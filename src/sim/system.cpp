@@ -156,10 +156,8 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
       const int vtx = order[k];
       const int next = hops[static_cast<std::size_t>(vtx)] + 1;
       if (next >= ramp) break;  // breadth first: every vertex after this one is as far or further
-      for (int q = vertex_edge_start_[static_cast<std::size_t>(vtx)];
-           q < vertex_edge_start_[static_cast<std::size_t>(vtx) + 1]; ++q) {
-        const int f = vertex_edges_[static_cast<std::size_t>(q)];
-        const int w = topo_.edges(0, f) == vtx ? topo_.edges(1, f) : topo_.edges(0, f);
+      for (const int f : edges_around(vtx)) {
+        const int w = other_end(f, vtx);
         if (hops[static_cast<std::size_t>(w)] >= 0) continue;
         hops[static_cast<std::size_t>(w)] = next;
         order.push_back(w);
@@ -1032,9 +1030,7 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
     inv[static_cast<std::size_t>(i)] = pin ? 0.0 : (hold ? held_weight : 1.0) / mass_(i) * near_pin;
   }
   const auto queue_around = [&](int vtx, int e) {
-    for (int k = vertex_edge_start_[static_cast<std::size_t>(vtx)];
-         k < vertex_edge_start_[static_cast<std::size_t>(vtx) + 1]; ++k) {
-      const int f = vertex_edges_[static_cast<std::size_t>(k)];
+    for (const int f : edges_around(vtx)) {
       auto& set = f > e ? cur : next;
       set[static_cast<std::size_t>(f) >> 6] |= std::uint64_t{1} << (f & 63);
     }
@@ -1158,10 +1154,8 @@ void ClothSystem::build_limiter_chains() {
   const auto onward = [&](int v, const Vec3& d, int* to) {
     int best = -1;
     double best_cos = kStraight;
-    for (int k = vertex_edge_start_[static_cast<std::size_t>(v)];
-         k < vertex_edge_start_[static_cast<std::size_t>(v) + 1]; ++k) {
-      const int f = vertex_edges_[static_cast<std::size_t>(k)];
-      const int w = ex[2 * f] == v ? ex[2 * f + 1] : ex[2 * f];
+    for (const int f : edges_around(v)) {
+      const int w = other_end(f, v);
       const Vec3 u = rest(w) - rest(v);
       const double c = u.dot(d) / std::max(u.norm(), 1e-300);
       if (c > best_cos) {
@@ -1306,11 +1300,8 @@ int ClothSystem::limit_chains(Points& x, double limit, std::size_t level,
       const double into = mv.dot(nrm);
       if (into < 0) mv -= into * nrm;
       x.col(v) += mv;
-      for (int k = vertex_edge_start_[static_cast<std::size_t>(v)];
-           k < vertex_edge_start_[static_cast<std::size_t>(v) + 1]; ++k) {
-        const int f = vertex_edges_[static_cast<std::size_t>(k)];
+      for (const int f : edges_around(v))
         queue[static_cast<std::size_t>(f) >> 6] |= std::uint64_t{1} << (f & 63);
-      }
     }
     ++count;
   }

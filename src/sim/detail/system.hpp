@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -213,6 +214,16 @@ class ClothSystem {
   static constexpr int kMultigridReuseMargin = 2;
   std::vector<int> vertex_edge_start_;  // N + 1 offsets into vertex_edges_
   std::vector<int> vertex_edges_;       // edges around each vertex, ascending
+  /// The edges at vertex v, ascending.
+  std::span<const int> edges_around(int v) const {
+    const int b = vertex_edge_start_[static_cast<std::size_t>(v)];
+    const int e = vertex_edge_start_[static_cast<std::size_t>(v) + 1];
+    return {vertex_edges_.data() + b, static_cast<std::size_t>(e - b)};
+  }
+  /// The other vertex of edge f, which has vertex v.
+  int other_end(int f, int v) const {
+    return topo_.edges(0, f) == v ? topo_.edges(1, f) : topo_.edges(0, f);
+  }
   // The repulsion's last pairs: a retry (same x and v, a shorter step) filters them.
   mutable SelfProximityCache proximity_cache_;
   mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
