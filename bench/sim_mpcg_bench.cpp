@@ -1,6 +1,7 @@
 // Set-up and apply cost of the CG preconditioners on a real cloth system: the flag scene's matrix
 // A = M − h ∂f/∂v − h² ∂f/∂x at N×N vertices (h = 1/24 s, a seeded perturbation of the rest pose
-// so that stretch terms are active). Google Benchmark:
+// so that stretch terms are active), and the cost of assembling it (Assemble: the drop scene, whose
+// triangles also feel air drag, as a step assembles it). Google Benchmark:
 //   build/<dir>/bench/clothmix_sim_mpcg_bench --benchmark_counters_tabular=true
 // MultigridRefactor is what every preconditioner refresh of the simulator costs (the pattern is
 // analysed once per run); MultigridFullBuild adds the analysis (the first refresh). MultigridCycle
@@ -42,6 +43,32 @@ ClothMatrix cloth_matrix(int resolution, std::uint64_t seed = 3) {
 
 void set_counters(benchmark::State& state, const Eigen::SparseMatrix<double>& A) {
   state.counters["vertices"] = static_cast<double>(A.rows() / 3);
+}
+
+// One assembly of A and b in place (stretch, shear, bend, their damping, air drag) from a
+// perturbed, moving state.
+void BM_Assemble(benchmark::State& state) {
+  const int resolution = static_cast<int>(state.range(0));
+  sim::SceneOverrides o;
+  o.resolution = resolution;
+  const sim::Scene scene =
+      sim::load_scene(std::string(CLOTHMIX_SOURCE_DIR) + "/scenes/drop.toml", o);
+  const sim::detail::ClothSystem sys(scene);
+  Rng rng(3);
+  Points x = sys.pinned_start_positions();
+  Points v = Points::Zero(3, x.cols());
+  const double edge = 2.0 / resolution;
+  for (Index i = 0; i < x.cols(); ++i) {
+    x.col(i) += 0.05 * edge * Vec3(rng.normal(), rng.normal(), rng.normal());
+    v.col(i) = 0.1 * Vec3(rng.normal(), rng.normal(), rng.normal());
+  }
+  Eigen::VectorXd b;
+  const Eigen::SparseMatrix<double>* A = nullptr;
+  for (auto _ : state) {
+    A = &sys.assemble_in_place(x, v, 0.0, 1.0 / 24, b);
+    benchmark::DoNotOptimize(b.data());
+  }
+  set_counters(state, *A);
 }
 
 void BM_MultigridFullBuild(benchmark::State& state) {
@@ -134,6 +161,7 @@ void BM_FilteredPcgMultigrid(benchmark::State& state) {
 
 }  // namespace
 
+BENCHMARK(BM_Assemble)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MultigridFullBuild)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MultigridRefactor)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MultigridCycle)

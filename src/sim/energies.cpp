@@ -180,9 +180,17 @@ ElementResult<12> bend_energy(const Vec12& x, const EdgeRest& rest, double k, He
   return r;
 }
 
-WindResult wind_force(const Vec9& x, const Vec9& v, const Vec3& air, double air_density,
-                      double drag_normal, double drag_tangential) {
-  WindResult r;
+namespace {
+
+// The drag of wind_force per vertex: the force f / 3 each vertex gets and ∂f/∂v_r = j (3 × 3;
+// ∂(f/3)/∂v_k = −j/9 for every vertex pair). Zero when the triangle is degenerate.
+struct Drag {
+  Vec3 force = Vec3::Zero();
+  Mat3 j = Mat3::Zero();
+};
+Drag drag(const Vec9& x, const Vec9& v, const Vec3& air, double air_density, double drag_normal,
+          double drag_tangential) {
+  Drag r;
   const Vec3 x0 = x.segment<3>(0), x1 = x.segment<3>(3), x2 = x.segment<3>(6);
   const Vec3 cr = (x1 - x0).cross(x2 - x0);
   const double twice_area = cr.norm();
@@ -196,13 +204,83 @@ WindResult wind_force(const Vec9& x, const Vec9& v, const Vec3& air, double air_
   const double q = 0.5 * air_density * area;
   const Vec3 f = q * (drag_normal * vn * std::abs(vn) * n + drag_tangential * lt * vt);
   // ∂f/∂v_r = q (2 C_n |v_n| n nᵀ + C_t (|v_t| P + v_t v_tᵀ / |v_t|)), P = I − n nᵀ.
-  Mat3 j = q * 2.0 * drag_normal * std::abs(vn) * (n * n.transpose());
+  r.j = q * 2.0 * drag_normal * std::abs(vn) * (n * n.transpose());
   if (lt > 1e-12)
-    j += q * drag_tangential *
-         (lt * (Mat3::Identity() - n * n.transpose()) + vt * vt.transpose() / lt);
+    r.j += q * drag_tangential *
+           (lt * (Mat3::Identity() - n * n.transpose()) + vt * vt.transpose() / lt);
+  r.force = f / 3.0;
+  return r;
+}
+
+}  // namespace
+
+WindResult wind_force(const Vec9& x, const Vec9& v, const Vec3& air, double air_density,
+                      double drag_normal, double drag_tangential) {
+  WindResult r;
+  const Drag d = drag(x, v, air, air_density, drag_normal, drag_tangential);
   for (int a = 0; a < 3; ++a) {
-    r.force.segment<3>(3 * a) = f / 3.0;
-    for (int b = 0; b < 3; ++b) r.dforce_dv.block<3, 3>(3 * a, 3 * b) = -j / 9.0;
+    r.force.segment<3>(3 * a) = d.force;
+    for (int b = 0; b < 3; ++b) r.dforce_dv.block<3, 3>(3 * a, 3 * b) = -d.j / 9.0;
+  }
+  return r;
+}
+
+TriangleSystem triangle_system(const Vec9& x, const Vec9& v, const TriangleRest& rest,
+                               double stretch_k, double shear_k, double stretch_damping,
+                               double shear_damping, const AirDrag& air, double h) {
+  const double a = rest.area, sa = std::sqrt(a);
+  Vec3 wu = Vec3::Zero(), wv = Vec3::Zero(), wdu = Vec3::Zero(), wdv = Vec3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    wu += rest.du(i) * seg(x, i);
+    wv += rest.dv(i) * seg(x, i);
+    wdu += rest.du(i) * seg(v, i);
+    wdv += rest.dv(i) * seg(v, i);
+  }
+  const double lu = wu.norm(), lv = wv.norm();
+  const Vec3 nu = lu > 0 ? Vec3(wu / lu) : Vec3::Zero();
+  const Vec3 nv = lv > 0 ? Vec3(wv / lv) : Vec3::Zero();
+  // Conditions and their rates: C_u, C_v (stretch), C_h (shear).
+  const double cu = sa * (lu - 1), cv = sa * (lv - 1), ch = sa * wu.dot(wv);
+  const double cu_dot = sa * nu.dot(wdu), cv_dot = sa * nv.dot(wdv);
+  const double ch_dot = sa * (wv.dot(wdu) + wu.dot(wdv));
+  const double kds = stretch_damping * stretch_k, kdh = shear_damping * shear_k;
+  // f_i = d_i F_u + e_i F_v (+ the drag's share).
+  const double gs_u = stretch_k * cu + kds * cu_dot, gs_v = stretch_k * cv + kds * cv_dot;
+  const double gh = shear_k * ch + kdh * ch_dot;
+  const Vec3 fu = -sa * (gs_u * nu + gh * wv), fv = -sa * (gs_v * nv + gh * wu);
+  // K's and D's 3 × 3 parts.
+  const Mat3 nnu = nu * nu.transpose(), nnv = nv * nv.transpose();
+  const Mat3 wwu = wu * wu.transpose(), wwv = wv * wv.transpose(), wvu = wv * wu.transpose();
+  Mat3 kuu = stretch_k * a * nnu + shear_k * a * wwv;
+  Mat3 kvv = stretch_k * a * nnv + shear_k * a * wwu;
+  const Mat3 kuv = shear_k * a * wvu;
+  if (cu > 0 && lu > 1e-12) kuu += (stretch_k * cu * sa / lu) * (Mat3::Identity() - nnu);
+  if (cv > 0 && lv > 1e-12) kvv += (stretch_k * cv * sa / lv) * (Mat3::Identity() - nnv);
+  const double h2 = h * h;
+  const Mat3 auu = h2 * kuu + h * (kds * a * nnu + kdh * a * wwv);
+  const Mat3 avv = h2 * kvv + h * (kds * a * nnv + kdh * a * wwu);
+  const Mat3 auv = h2 * kuv + h * (kdh * a * wvu);
+  const Mat3 avu = auv.transpose();
+  // K v per vertex: d_i (K_uu ẇ_u + K_uv ẇ_v) + e_i (K_vv ẇ_v + K_uvᵀ ẇ_u).
+  const Vec3 kv_u = kuu * wdu + kuv * wdv, kv_v = kvv * wdv + kuv.transpose() * wdu;
+  TriangleSystem r;
+  Mat3 drag_d = Mat3::Zero();
+  Vec3 drag_f = Vec3::Zero();
+  if (air.density > 0 && (air.normal > 0 || air.tangential > 0)) {
+    const Drag d = drag(x, v, air.velocity, air.density, air.normal, air.tangential);
+    drag_f = d.force;        // f / 3 at every vertex
+    drag_d = h * d.j / 9.0;  // h (−∂(f/3)/∂v_k) in every block
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double di = rest.du(i), ei = rest.dv(i);
+    const Vec3 fi = di * fu + ei * fv + drag_f;
+    r.f.segment<3>(3 * i) = fi;
+    r.b.segment<3>(3 * i) = h * fi - h2 * (di * kv_u + ei * kv_v);
+    for (int j = 0; j < 3; ++j) {
+      const double dj = rest.du(j), ej = rest.dv(j);
+      r.a.block<3, 3>(3 * i, 3 * j) =
+          (di * dj) * auu + (ei * ej) * avv + (di * ej) * auv + (ei * dj) * avu + drag_d;
+    }
   }
   return r;
 }

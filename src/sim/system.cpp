@@ -29,14 +29,6 @@ Mat3 filtered_block(const Mat3& blk, const Mat3& si, const Mat3& sj, bool diagon
   return out;
 }
 
-// a −= b element by element: the values of Eigen's `a -= b`, in a loop the compiler vectorises
-// (GCC left Eigen's for the 9×9 element matrices out of line, two-wide steps that reloaded their
-// pointers at every step: 3 % of the 128×128 drape).
-template <typename M>
-void subtract(M& a, const M& b) {
-  for (Index e = 0; e < a.size(); ++e) a.data()[e] -= b.data()[e];
-}
-
 Eigen::Vector2d rest_uv(const mesh::TriMesh& m, int i) { return m.uv.col(i); }
 
 // Rest (u,v) of a triangle from its 3D rest positions, in the triangle's own plane.
@@ -60,6 +52,12 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
                     n_ >= kAutoMultigridFromVertices &&
                     kind_ == PreconditionerType::SymmetricGaussSeidel;
   topo_ = mesh::build_topology(m.F, n_);
+  // The assembly visits each bending edge right after the later of its two triangles
+  // (`assemble_into_pattern`): the edges in that order.
+  std::stable_sort(topo_.interior.begin(), topo_.interior.end(),
+                   [](const mesh::InteriorEdge& a, const mesh::InteriorEdge& b) {
+                     return std::max(a.t0, a.t1) < std::max(b.t0, b.t1);
+                   });
   rest_positions_ = m.V;
   const bool uv = m.has_uv();
   const Index nt = m.triangle_count();
@@ -350,51 +348,21 @@ void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double
   }
   const Index nt = m.triangle_count();
   Vec9 xl, vl;
-  Mat9 Al;
-  Vec9 fl;
-  for (Index t_i = 0; t_i < nt; ++t_i) {
-    const int idx[3] = {m.F(0, t_i), m.F(1, t_i), m.F(2, t_i)};
-    for (int a = 0; a < 3; ++a) {
-      xl.segment<3>(3 * a) = x.col(idx[a]);
-      vl.segment<3>(3 * a) = v.col(idx[a]);
-    }
-    const auto& rest = tri_rest_[static_cast<std::size_t>(t_i)];
-    const auto st = stretch_energy(xl, rest, mat.stretch_stiffness, HessianMode::Definite);
-    const auto sh = shear_energy(xl, rest, mat.shear_stiffness, HessianMode::Definite);
-    Mat9 K = st.hessian + sh.hessian;
-    fl = -st.gradient - sh.gradient;
-    Mat9 D = Mat9::Zero();
-    if (mat.stretch_damping > 0) {
-      const auto d = condition_damping(stretch_conditions(xl, rest), vl,
-                                       mat.stretch_damping * mat.stretch_stiffness);
-      fl += d.force;
-      subtract(D, d.dforce_dv);
-    }
-    if (mat.shear_damping > 0) {
-      const auto d = condition_damping(shear_conditions(xl, rest), vl,
-                                       mat.shear_damping * mat.shear_stiffness);
-      fl += d.force;
-      subtract(D, d.dforce_dv);
-    }
-    if (air) {
-      const Vec3 c = (xl.segment<3>(0) + xl.segment<3>(3) + xl.segment<3>(6)) / 3.0;
-      const auto wr =
-          wind_force(xl, vl, wind_at(c, t), w.air_density, w.drag_normal, w.drag_tangential);
-      fl += wr.force;
-      subtract(D, wr.dforce_dv);
-    }
-    Al = h2 * K + h * D;
-    const Vec9 bl = h * fl - h2 * K.lazyProduct(vl);
-    for (int a = 0; a < 3; ++a) {
-      b.segment<3>(3 * idx[a]) += bl.segment<3>(3 * a);
-      if (want_f) f.segment<3>(3 * idx[a]) += fl.segment<3>(3 * a);
-      for (int bb = 0; bb < 3; ++bb)
-        add_block(tri_blocks_[static_cast<std::size_t>(9 * t_i + 3 * a + bb)], Al, 3 * a, 3 * bb,
-                  val);
-    }
+  // Stretch, shear, their damping and the air drag of each triangle in one kernel, formed from
+  // the conditions' structure (`triangle_system`): the per-kernel form (stretch_energy,
+  // shear_energy, condition_damping, wind_force: five 9 × 9 matrices summed) took 70 % of the
+  // assembly.
+  AirDrag drag;
+  if (air) {
+    drag.density = w.air_density;
+    drag.normal = w.drag_normal;
+    drag.tangential = w.drag_tangential;
   }
+  // One pass: each triangle, then the bending edges whose later triangle it is (the edges are
+  // in that order, see the constructor), so that the blocks they add to are still in cache (the
+  // 128×128 system's values are 13 MB; in two passes each was read and written twice).
   Vec12 xe, ve;
-  for (std::size_t k = 0; k < topo_.interior.size(); ++k) {
+  const auto bend = [&](std::size_t k) {
     const auto& ie = topo_.interior[k];
     const int idx[4] = {ie.v0, ie.v1, ie.o0, ie.o1};
     for (int a = 0; a < 4; ++a) {
@@ -403,28 +371,55 @@ void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double
     }
     const auto cond = bend_conditions(xe, edge_rest_[k]);
     const double kb = mat.bend_stiffness;
-    // E = ½ k C², definite Hessian k ∇C ∇Cᵀ (the same as bend_energy(..., Definite)).
-    const Vec12 grad = kb * cond.c(0) * cond.dc.transpose();
-    const Mat12 K = kb * cond.dc.transpose() * cond.dc;
-    Vec12 fe = -grad;
+    // E = ½ k C², definite Hessian K = k ∇C ∇Cᵀ (the same as bend_energy(..., Definite)), and
+    // condition damping: force −k_d ∇C (∇C·v), Jacobian −k_d ∇C∇Cᵀ = −(k_d/k) K. Rank one: K v
+    // is k ∇C (∇C·v), and the system's block (a, b) is (h² + h c_d) k g_a g_bᵀ (g_a: ∇C at vertex
+    // a), formed per block instead of the 12 × 12 K.
+    const Vec12 g = cond.dc.transpose();
+    const double cdot = g.dot(ve);
     const double kd = mat.bend_damping * kb;
-    // Condition damping: force −k_d ∇C (∇C·v), Jacobian −k_d ∇C∇Cᵀ = −(k_d/k) K.
-    fe -= kd * cond.dc.transpose() * (cond.dc * ve);
-    const double scale = h2 + h * mat.bend_damping;
-    const Vec12 be = h * fe - h2 * (K * ve);
+    const Vec12 fe = -(kb * cond.c(0) + kd * cdot) * g;
+    const Vec12 be = h * fe - (h2 * kb * cdot) * g;
+    const double scale = (h2 + h * mat.bend_damping) * kb;
     for (int a = 0; a < 4; ++a) {
       b.segment<3>(3 * idx[a]) += be.segment<3>(3 * a);
       if (want_f) f.segment<3>(3 * idx[a]) += fe.segment<3>(3 * a);
+      const Vec3 ga = scale * g.segment<3>(3 * a);
       for (int bb = 0; bb < 4; ++bb) {
         const auto& br =
             bend_blocks_[16 * k + 4 * static_cast<std::size_t>(a) + static_cast<std::size_t>(bb)];
-        // Column pieces as Eigen maps: the same sums, two of the three in one packet.
+        // Column c of the block is g_a (g_b)_c.
         for (int c = 0; c < 3; ++c)
-          Eigen::Map<Vec3>(val + br.o[static_cast<std::size_t>(c)]) +=
-              scale * K.block<3, 1>(3 * a, 3 * bb + c);
+          Eigen::Map<Vec3>(val + br.o[static_cast<std::size_t>(c)]) += g(3 * bb + c) * ga;
       }
     }
+  };
+  std::size_t next_edge = 0;
+  for (Index t_i = 0; t_i < nt; ++t_i) {
+    const int idx[3] = {m.F(0, t_i), m.F(1, t_i), m.F(2, t_i)};
+    for (int a = 0; a < 3; ++a) {
+      xl.segment<3>(3 * a) = x.col(idx[a]);
+      vl.segment<3>(3 * a) = v.col(idx[a]);
+    }
+    if (air)
+      drag.velocity = wind_at((xl.segment<3>(0) + xl.segment<3>(3) + xl.segment<3>(6)) / 3.0, t);
+    const auto ts =
+        triangle_system(xl, vl, tri_rest_[static_cast<std::size_t>(t_i)], mat.stretch_stiffness,
+                        mat.shear_stiffness, mat.stretch_damping, mat.shear_damping, drag, h);
+    for (int a = 0; a < 3; ++a) {
+      b.segment<3>(3 * idx[a]) += ts.b.segment<3>(3 * a);
+      if (want_f) f.segment<3>(3 * idx[a]) += ts.f.segment<3>(3 * a);
+      for (int bb = 0; bb < 3; ++bb)
+        add_block(tri_blocks_[static_cast<std::size_t>(9 * t_i + 3 * a + bb)], ts.a, 3 * a, 3 * bb,
+                  val);
+    }
+    for (; next_edge < topo_.interior.size(); ++next_edge) {
+      const auto& ie = topo_.interior[next_edge];
+      if (std::max(ie.t0, ie.t1) != t_i) break;
+      bend(next_edge);
+    }
   }
+  for (; next_edge < topo_.interior.size(); ++next_edge) bend(next_edge);
   // Gravity and the mass term's contribution to b: h f_gravity.
   for (Index i = 0; i < n_; ++i) b.segment<3>(3 * i) += h * mass_(i) * scene_.gravity;
   if (A_out) *A_out = pattern_;
@@ -435,6 +430,13 @@ void ClothSystem::assemble(const Points& x, const Points& v, double t, double h,
                            Eigen::SparseMatrix<double>& A, Eigen::VectorXd& b,
                            Eigen::VectorXd* f) const {
   assemble_into_pattern(x, v, t, h, b, f, &A);
+}
+
+const Eigen::SparseMatrix<double>& ClothSystem::assemble_in_place(const Points& x, const Points& v,
+                                                                  double t, double h,
+                                                                  Eigen::VectorXd& b) const {
+  assemble_into_pattern(x, v, t, h, b, nullptr, nullptr);
+  return pattern_;
 }
 
 Filter ClothSystem::constraints(const Points& x, const Points& v, double t, double h,

@@ -283,5 +283,66 @@ TEST(TriangleRest, StretchConditionIsZeroAtRestAndMeasuresStrain) {
   EXPECT_NEAR(stretch_conditions(x, r).c(1), 0.0, 1e-15);
 }
 
+// The per-kernel sum that triangle_system stands for: h² K + h D and h f − h² K v from
+// stretch_energy, shear_energy (Definite), their condition_damping and wind_force.
+TriangleSystem kernel_sum(const Vec9& x, const Vec9& v, const TriangleRest& rest, double ks,
+                          double kh, double cs, double chd, const AirDrag& air, double h) {
+  const auto st = stretch_energy(x, rest, ks, HessianMode::Definite);
+  const auto sh = shear_energy(x, rest, kh, HessianMode::Definite);
+  const Mat9 K = st.hessian + sh.hessian;
+  Vec9 f = -st.gradient - sh.gradient;
+  Mat9 D = Mat9::Zero();
+  const auto ds = condition_damping(stretch_conditions(x, rest), v, cs * ks);
+  const auto dh = condition_damping(shear_conditions(x, rest), v, chd * kh);
+  f += ds.force + dh.force;
+  D -= ds.dforce_dv + dh.dforce_dv;
+  if (air.density > 0) {
+    const auto w = wind_force(x, v, air.velocity, air.density, air.normal, air.tangential);
+    f += w.force;
+    D -= w.dforce_dv;
+  }
+  TriangleSystem r;
+  r.a = h * h * K + h * D;
+  r.b = h * f - h * h * K * v;
+  r.f = f;
+  return r;
+}
+
+TEST(TriangleSystem, EqualsTheSumOfItsKernels) {
+  Rng rng(41);
+  int compressed = 0, stretched = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    auto c = random_triangle(rng);
+    // Stretched, compressed (C < 0: no second-order stretch term) and sheared configurations.
+    const double scale = 0.7 + 0.6 * rng.uniform();
+    c.x *= scale;
+    (scale < 1 ? compressed : stretched) += 1;
+    const Vec9 v = random_vec<9>(rng, 0.5);
+    AirDrag air;
+    if (trial % 2 == 0) air = {Vec3(3 * rng.normal(), rng.normal(), rng.normal()), 1.2, 1.0, 0.05};
+    const double ks = 500 + 2000 * rng.uniform(), kh = 100 + 500 * rng.uniform();
+    const double cs = trial % 5 == 0 ? 0.0 : 0.002, chd = trial % 7 == 0 ? 0.0 : 0.004;
+    const double h = 1.0 / 24 / (1 + trial % 4);
+    const auto got = triangle_system(c.x, v, c.rest, ks, kh, cs, chd, air, h);
+    const auto want = kernel_sum(c.x, v, c.rest, ks, kh, cs, chd, air, h);
+    EXPECT_LT((got.a - want.a).norm(), 1e-12 * want.a.norm()) << "trial " << trial;
+    EXPECT_LT((got.b - want.b).norm(), 1e-12 * want.b.norm()) << "trial " << trial;
+    EXPECT_LT((got.f - want.f).norm(), 1e-12 * want.f.norm()) << "trial " << trial;
+    EXPECT_LT((got.a - got.a.transpose()).norm(), 1e-14 * got.a.norm());
+  }
+  EXPECT_GT(compressed, 100);
+  EXPECT_GT(stretched, 100);
+}
+
+TEST(TriangleSystem, AtRestOnlyTheDampingAndTheDragAct) {
+  const TriangleRest r = triangle_rest({0, 0}, {0.2, 0}, {0, 0.1});
+  Vec9 x;
+  x << 0, 0, 0, 0.2, 0, 0, 0, 0, 0.1;
+  const auto still = triangle_system(x, Vec9::Zero(), r, 1e3, 1e2, 0.002, 0.002, AirDrag{}, 0.04);
+  EXPECT_LT(still.f.norm(), 1e-12);  // round-off of k √a (‖w‖ − 1)
+  EXPECT_LT(still.b.norm(), 1e-12);
+  EXPECT_GT(still.a.norm(), 0);  // the stiffness is there, only nothing drives it
+}
+
 }  // namespace
 }  // namespace clothmix::sim

@@ -108,4 +108,36 @@ struct WindResult {
 WindResult wind_force(const Vec9& x, const Vec9& v, const Vec3& air, double air_density,
                       double drag_normal, double drag_tangential);
 
+/// Air drag on a triangle (`wind_force`'s parameters): off when `density` is 0.
+struct AirDrag {
+  Vec3 velocity = Vec3::Zero();  ///< the air's velocity at the triangle, m/s
+  double density = 0;            ///< kg/m³
+  double normal = 0;             ///< C_n
+  double tangential = 0;         ///< C_t
+};
+
+/// The membrane and air drag of one triangle in the linearised backward-Euler system
+/// (M − h ∂f/∂v − h² ∂f/∂x) Δv = h (f + h ∂f/∂x v), in one pass: `a` = h² K + h D (9 × 9) and
+/// `b` = h f − h² K v (9), `f` (9) the force, for
+///   K = the Definite Hessians of `stretch_energy` (b_u = b_v = 1) and `shear_energy` with
+///       stiffnesses k_s and k_h (N/m),
+///   D = −∂f/∂v of their `condition_damping` with k_d = c_s k_s and c_h k_h (c in s), and of
+///       `wind_force` (when `air.density` > 0),
+/// the same terms as those kernels summed, formed from their structure instead of 9 × 9 products:
+/// with d_i = ∂w_u/∂x_i, e_i = ∂w_v/∂x_i (`TriangleRest::du`, `dv`) every 3 × 3 block is
+///   K_ij = d_i d_j K_uu + e_i e_j K_vv + d_i e_j K_uv + e_i d_j K_uvᵀ,
+///   K_uu = k_s a n_u n_uᵀ + [C_u > 0] k_s C_u √a / ‖w_u‖ (I − n_u n_uᵀ) + k_h a w_v w_vᵀ,
+///   K_vv = k_s a n_v n_vᵀ + [C_v > 0] k_s C_v √a / ‖w_v‖ (I − n_v n_vᵀ) + k_h a w_u w_uᵀ,
+///   K_uv = k_h a w_v w_uᵀ (n = w / ‖w‖, C_u = √a (‖w_u‖ − 1), a the rest area),
+/// D likewise with c_s k_s a n nᵀ and c_h k_h a w wᵀ, plus the drag's ∂f/∂v (the same block for
+/// every pair). Equal to the kernels' sums up to rounding (tests/sim/energies_test.cpp).
+struct TriangleSystem {
+  Mat9 a = Mat9::Zero();
+  Vec9 b = Vec9::Zero();
+  Vec9 f = Vec9::Zero();
+};
+TriangleSystem triangle_system(const Vec9& x, const Vec9& v, const TriangleRest& rest,
+                               double stretch_k, double shear_k, double stretch_damping,
+                               double shear_damping, const AirDrag& air, double h);
+
 }  // namespace clothmix::sim

@@ -62,6 +62,10 @@ class ClothSystem {
   void assemble(const Points& x, const Points& v, double t, double h,
                 Eigen::SparseMatrix<double>& A, Eigen::VectorXd& b,
                 Eigen::VectorXd* f = nullptr) const;
+  /// The same A as `assemble`, in place: the system's own matrix (valid until the next assembly
+  /// or step), without the copy — what a step assembles.
+  const Eigen::SparseMatrix<double>& assemble_in_place(const Points& x, const Points& v, double t,
+                                                       double h, Eigen::VectorXd& b) const;
   /// Filter constraints (pins, contacts) for a step from (x, v) at time t with step h.
   /// `normal_force` (N, optional): the previous step's StepOutcome::normal_force; a vertex whose
   /// contact pulled (negative) is not a contact unless it penetrates, and one let go so and free
