@@ -140,18 +140,18 @@ TEST(Scene, SelfCollisionKeys) {
   EXPECT_EQ(s.solver.self_thickness, 0.004);
   EXPECT_EQ(s.solver.self_friction, 0.2);
   EXPECT_EQ(s.solver.self_sweeps, 5);
-  EXPECT_FALSE(s.solver.self_strain_check);  // the defaults
+  EXPECT_TRUE(s.solver.self_strain_check);  // the defaults
   EXPECT_TRUE(s.solver.self_repulsion);
   EXPECT_EQ(s.solver.self_strain_rounds, 2);
   EXPECT_TRUE(s.solver.self_edge_edge);
   const Scene other = parse_scene(std::string(kMinimal) +
                                       "[solver]\nself_collision = true\n"
-                                      "self_strain_check = true\n"
+                                      "self_strain_check = false\n"
                                       "self_repulsion = false\n"
                                       "self_strain_rounds = 0\n"
                                       "self_edge_edge = false\n",
                                   "self.toml");
-  EXPECT_TRUE(other.solver.self_strain_check);
+  EXPECT_FALSE(other.solver.self_strain_check);
   EXPECT_FALSE(other.solver.self_repulsion);
   EXPECT_EQ(other.solver.self_strain_rounds, 0);
   EXPECT_FALSE(other.solver.self_edge_edge);

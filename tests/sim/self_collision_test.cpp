@@ -1049,15 +1049,15 @@ double max_edge_strain(const Scene& s, const SimResult& r) {
 }
 
 // Issue 3's bound (max edge strain < 10 %) for a scene that folds onto itself, with the layers
-// kept apart, with the default settings: repulsion in the solve, and no strain check after the
-// pass (`solver.self_strain_check`, off by default: at 128×128 it halves to the floor). 40 × 40: at
+// kept apart, with the default settings: repulsion in the solve, the limiter rounds after the pass
+// and the strain check after them (`solver.self_strain_check`, here never rejecting). 40 × 40: at
 // 24 × 24 and 32 × 32 the sheet does not fold onto itself within 48 frames (no pair corrected; the
 // maxima there come from the impact on the sphere), at 40 × 40 the pass corrects pairs from frame 7
 // on. Measured 9.84 % (also 9.84 % with the check off; 13.4 % with neither the repulsion nor the
 // check), docs/simulation.md "Self-collision".
 TEST(SelfCollision, DrapeOntoItselfKeepsEdgeStrainBelowTenPercent) {
   const Scene s = small_drape_self(40, 48);
-  ASSERT_TRUE(s.solver.self_repulsion && !s.solver.self_strain_check);  // the defaults
+  ASSERT_TRUE(s.solver.self_repulsion && s.solver.self_strain_check);  // the defaults
   const SimResult r = simulate(s);
   ASSERT_EQ(r.motion.X.cols(), s.frames);
   EXPECT_GT(corrected_pairs(r), 0);  // it did fold onto itself

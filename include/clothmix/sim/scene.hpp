@@ -188,13 +188,13 @@ struct SolverSettings {
                                         ///< triangle of the same cloth, m
   double self_friction = 0.3;           ///< Coulomb coefficient between touching layers
   int self_sweeps = 8;  ///< Gauss–Seidel sweeps of the self-collision pass per step
-  /// Also retry a step whose self-collision pass left an edge above material.max_strain. Off by
-  /// default: with the repulsion below it is cheap up to 96×96 (drape_self 64×64, 120 frames: max
-  /// 9.5 % instead of 10.8 %, 1.32 instead of 1.30 steps per frame), but at 128×128 the pass's
-  /// corrections in tight folds exceed the bound at every step size and the check halves to the
-  /// floor (27.7 instead of 2.3 steps per frame, 16× the CPU, max still 23.6 %).
-  /// docs/simulation.md, "Self-collision".
-  bool self_strain_check = false;
+  /// Also retry a step whose self-collision pass (and the limiter rounds after it,
+  /// self_strain_rounds) left an edge above material.max_strain. On by default since the rounds:
+  /// where they bound the strain it never rejects a step (drape_self cotton 64×64 and 128×128
+  /// over 72 frames: the same run as without it), and where they do not it keeps the bound
+  /// (paper drape_self 48×48: 9.9 % instead of 16.5 %; leather 56×56: 9.7 % instead of 17.4 %).
+  /// Before the rounds it halved to the floor at 128×128. docs/simulation.md, "Self-collision".
+  bool self_strain_check = true;
   /// With self_collision: a damped penalty spring in the implicit solve for every vertex–triangle
   /// pair closer than 2 · self_thickness (or approaching to within it in the step), before the
   /// pass (`repulsion` in self_collision.hpp; docs/simulation.md, "Self-collision").
