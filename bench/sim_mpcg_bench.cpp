@@ -24,18 +24,30 @@ struct ClothMatrix {
   Eigen::VectorXd b;
 };
 
-ClothMatrix cloth_matrix(int resolution, std::uint64_t seed = 3) {
+sim::Scene shipped_scene(const std::string& name, int resolution) {
   sim::SceneOverrides o;
   o.resolution = resolution;
-  const sim::Scene scene =
-      sim::load_scene(std::string(CLOTHMIX_SOURCE_DIR) + "/scenes/flag.toml", o);
-  const sim::detail::ClothSystem sys(scene);
+  return sim::load_scene(std::string(CLOTHMIX_SOURCE_DIR) + "/scenes/" + name + ".toml", o);
+}
+
+// The start pose with each vertex moved by a seeded 5 % of an edge, and with `moving` a seeded
+// velocity of about 0.1 m/s per axis (else at rest).
+void perturbed_state(const sim::detail::ClothSystem& sys, int resolution, std::uint64_t seed,
+                     bool moving, Points& x, Points& v) {
   Rng rng(seed);
-  Points x = sys.pinned_start_positions();
+  x = sys.pinned_start_positions();
+  v = Points::Zero(3, x.cols());
   const double edge = 2.0 / resolution;
-  for (Index i = 0; i < x.cols(); ++i)
+  for (Index i = 0; i < x.cols(); ++i) {
     x.col(i) += 0.05 * edge * Vec3(rng.normal(), rng.normal(), rng.normal());
-  const Points v = Points::Zero(3, x.cols());
+    if (moving) v.col(i) = 0.1 * Vec3(rng.normal(), rng.normal(), rng.normal());
+  }
+}
+
+ClothMatrix cloth_matrix(int resolution, std::uint64_t seed = 3) {
+  const sim::detail::ClothSystem sys(shipped_scene("flag", resolution));
+  Points x, v;
+  perturbed_state(sys, resolution, seed, false, x, v);
   ClothMatrix m;
   sys.assemble(x, v, 0.0, 1.0 / 24, m.A, m.b);
   return m;
@@ -49,19 +61,9 @@ void set_counters(benchmark::State& state, const Eigen::SparseMatrix<double>& A)
 // perturbed, moving state.
 void BM_Assemble(benchmark::State& state) {
   const int resolution = static_cast<int>(state.range(0));
-  sim::SceneOverrides o;
-  o.resolution = resolution;
-  const sim::Scene scene =
-      sim::load_scene(std::string(CLOTHMIX_SOURCE_DIR) + "/scenes/drop.toml", o);
-  const sim::detail::ClothSystem sys(scene);
-  Rng rng(3);
-  Points x = sys.pinned_start_positions();
-  Points v = Points::Zero(3, x.cols());
-  const double edge = 2.0 / resolution;
-  for (Index i = 0; i < x.cols(); ++i) {
-    x.col(i) += 0.05 * edge * Vec3(rng.normal(), rng.normal(), rng.normal());
-    v.col(i) = 0.1 * Vec3(rng.normal(), rng.normal(), rng.normal());
-  }
+  const sim::detail::ClothSystem sys(shipped_scene("drop", resolution));
+  Points x, v;
+  perturbed_state(sys, resolution, 3, true, x, v);
   Eigen::VectorXd b;
   const Eigen::SparseMatrix<double>* A = nullptr;
   for (auto _ : state) {

@@ -100,13 +100,18 @@ class CellHash {
       // the last box back, each one before the cell's end, which leaves start[c] at its first.
       start.assign(static_cast<std::size_t>(total) + 1, 0);
       for (const Box& b : boxes)
-        if (b.finite()) for_cells(b, [&](std::size_t c, int) { ++start[c]; });
+        if (b.finite()) {
+          const auto [lo, hi] = range(b);
+          for_cells(lo, hi, [&](std::size_t c, int) { ++start[c]; });
+        }
       for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
       for (std::size_t k = boxes.size(); k-- > 0;)
-        if (boxes[k].finite())
-          for_cells(boxes[k], [&](std::size_t c, int first) {
+        if (boxes[k].finite()) {
+          const auto [lo, hi] = range(boxes[k]);
+          for_cells(lo, hi, [&](std::size_t c, int first) {
             sorted[static_cast<std::size_t>(--start[c])] = (static_cast<int>(k) << 3) | first;
           });
+        }
       return;
     }
     buf_.seen.assign(boxes.size(), -1);
@@ -163,20 +168,14 @@ class CellHash {
       hi[a] = std::min(hi[a], gmax_[a]);
     }
     // need: the axes along which this cell is not the query's first, where it has to be the id's.
-    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
-      for (std::int64_t j = lo[1]; j <= hi[1]; ++j) {
-        const auto row = static_cast<std::size_t>(dense({{i, j, lo[2]}}));
-        const int need_ij = (i != lo[0] ? 1 : 0) | (j != lo[1] ? 2 : 0);
-        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
-          const std::size_t c = row + static_cast<std::size_t>(k - lo[2]);
-          const int need = need_ij | (k != lo[2] ? 4 : 0);
-          for (int e = start[c + 1] - 1; e >= start[c]; --e) {
-            const int entry = sorted[e];
-            if (entry <= stop) break;
-            if ((entry & need) == need) f(entry >> 3);
-          }
-        }
+    for_cells(lo, hi, [&](std::size_t c, int first) {
+      const int need = ~first & 7;
+      for (int e = start[c + 1] - 1; e >= start[c]; --e) {
+        const int entry = sorted[e];
+        if (entry <= stop) break;
+        if ((entry & need) == need) f(entry >> 3);
       }
+    });
   }
 
  private:
@@ -201,11 +200,10 @@ class CellHash {
 
   using Cell = std::array<std::int64_t, 3>;
 
-  // Calls g(c, first) for every cell c of the dense block that b overlaps (b inside the block),
-  // bit a of `first` set when c is b's first cell along axis a.
+  // Calls g(c, first) for every cell c of the dense block in the cells lo..hi (inside the block),
+  // bit a of `first` set when c is the range's first cell along axis a.
   template <class G>
-  void for_cells(const Box& b, G&& g) const {
-    const auto [lo, hi] = range(b);
+  void for_cells(const Cell& lo, const Cell& hi, G&& g) const {
     for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
       for (std::int64_t j = lo[1]; j <= hi[1]; ++j) {
         const auto row = static_cast<std::size_t>(dense({{i, j, lo[2]}}));

@@ -419,7 +419,7 @@ void ClothSystem::assemble_into_pattern(const Points& x, const Points& v, double
       bend(next_edge);
     }
   }
-  for (; next_edge < topo_.interior.size(); ++next_edge) bend(next_edge);
+  CLOTHMIX_ASSERT(next_edge == topo_.interior.size(), "bending edges in triangle order");
   // Gravity and the mass term's contribution to b: h f_gravity.
   for (Index i = 0; i < n_; ++i) b.segment<3>(3 * i) += h * mass_(i) * scene_.gravity;
   if (A_out) *A_out = pattern_;
