@@ -964,17 +964,17 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
 SelfCollisionStats SelfCollider::project(const Points& x0, Points& x1, Points& v1,
                                          const std::vector<Collider>& colliders,
                                          const SelfPairs& pairs, int sweeps,
-                                         std::vector<int>* moved) const {
+                                         std::vector<int>* moved, ProjectionMemo* memo) const {
   CLOTHMIX_ASSERT(x0.cols() == x1.cols() && v1.cols() == x1.cols() && inv_mass_.size() == x1.cols(),
                   "sizes");
   if (F_.cols() == 0) return {};
-  return sweep(x0, x1, v1, 0.0, colliders, pairs, sweeps, moved);
+  return sweep(x0, x1, v1, 0.0, colliders, pairs, sweeps, moved, nullptr, memo);
 }
 
 SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1, double h,
                                        const std::vector<Collider>& colliders,
                                        const SelfPairs& pairs, int sweeps, std::vector<int>* moved,
-                                       const Points* clean) const {
+                                       const Points* clean, ProjectionMemo* memo) const {
   SelfCollisionStats st;
   const double thick = thickness_;
   // h > 0: the pass (positions and velocities); h = 0: positions only (`project`).
@@ -1193,12 +1193,45 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
   // corrections; a vertex keeps the count of the last correction that moved it (a correction may
   // move all four vertices, and the collider push-outs move only those), a pair the count at its
   // last look.
-  std::vector<std::int64_t> moved_at(static_cast<std::size_t>(x1.cols()), 0);
-  std::vector<std::int64_t> looked_at(vt_pairs.size(), 0), looked_at_ee(ee_pairs.size(), 0);
-  std::int64_t stamp = 0;
+  ProjectionMemo local;
+  ProjectionMemo& mem = memo ? *memo : local;
+  // Carried over from the memo's last call (`project`): the vertices moved since then (by the
+  // caller) count as moved now.
+  // Only the pairs' vertices are compared (the others' moves are never read).
+  const bool carried = memo && mem.moved_at.size() == static_cast<std::size_t>(x1.cols()) &&
+                       mem.looked_at.size() == vt_pairs.size() &&
+                       mem.looked_at_edge.size() == ee_pairs.size();
+  if (carried) {
+    ++mem.stamp;
+    for (std::size_t q = 0; q < mem.vertices.size(); ++q) {
+      const int i = mem.vertices[q];
+      if (x1.col(i) != mem.at.col(static_cast<Index>(q)))
+        mem.moved_at[static_cast<std::size_t>(i)] = mem.stamp;
+    }
+  } else {
+    mem.moved_at.assign(static_cast<std::size_t>(x1.cols()), 0);
+    mem.looked_at.assign(vt_pairs.size(), 0);
+    mem.looked_at_edge.assign(ee_pairs.size(), 0);
+    mem.stamp = 0;
+    if (memo) {
+      mem.vertices.clear();
+      for (const auto& [i, t] : vt_pairs)
+        mem.vertices.insert(mem.vertices.end(), {i, F_(0, t), F_(1, t), F_(2, t)});
+      for (const auto& [e, f] : ee_pairs)
+        mem.vertices.insert(mem.vertices.end(),
+                            {edges_(0, e), edges_(1, e), edges_(0, f), edges_(1, f)});
+      std::sort(mem.vertices.begin(), mem.vertices.end());
+      mem.vertices.erase(std::unique(mem.vertices.begin(), mem.vertices.end()), mem.vertices.end());
+      mem.at.resize(3, static_cast<Index>(mem.vertices.size()));
+    }
+  }
+  std::vector<std::int64_t>& moved_at = mem.moved_at;
+  std::vector<std::int64_t>& looked_at = mem.looked_at;
+  std::vector<std::int64_t>& looked_at_ee = mem.looked_at_edge;
+  std::int64_t& stamp = mem.stamp;
   // From positions at which no pair is corrected (`clean`): the pairs count as looked at there,
   // at stamp 0, and the vertices moved since then as moved at stamp 1.
-  if (clean) {
+  if (clean && !carried) {
     stamp = 1;
     for (Index i = 0; i < x1.cols(); ++i)
       if (x1.col(i) != clean->col(i)) moved_at[static_cast<std::size_t>(i)] = 1;
@@ -1207,7 +1240,7 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
   // look (`looked`); true when `fix` corrected it.
   const auto look = [&](int s, const std::array<std::size_t, 4>& m, std::int64_t& looked,
                         auto&& fix) {
-    if ((s > 0 || clean) &&
+    if ((s > 0 || clean || carried) &&
         std::max({moved_at[m[0]], moved_at[m[1]], moved_at[m[2]], moved_at[m[3]]}) <= looked)
       return false;
     looked = stamp;
@@ -1244,6 +1277,9 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
   for (char c : hit_ee) st.edge_pairs += c;
   st.pairs += st.edge_pairs;
   st.max_correction = max_move;
+  if (memo)
+    for (std::size_t q = 0; q < mem.vertices.size(); ++q)
+      mem.at.col(static_cast<Index>(q)) = x1.col(mem.vertices[q]);
   return st;
 }
 

@@ -118,9 +118,14 @@ struct ClothSimulator::Impl {
     constexpr double kPairSlack = 0.1;
     const double thick = self->thickness();
     SelfPairs close;
+    // The projection's looks carry over between the limiter's sweeps (`ProjectionMemo`): only the
+    // pairs at vertices moved since their last look are looked at again, the same bits. Looking
+    // at every close pair after every sweep was 35–50 % of the CPU of the 128×128 denim
+    // drape_self (`perf`).
+    ProjectionMemo memo;
     const detail::ClothSystem::CoupledProjection couple = [&](Points& xs, std::vector<int>& moved) {
       const SelfCollisionStats st =
-          self->project(x_prev, xs, r.v, scene.colliders, close, 1, &moved);
+          self->project(x_prev, xs, r.v, scene.colliders, close, 1, &moved, &memo);
       return st.max_correction > kPairSlack * thick;
     };
     const Triangles& F = scene.mesh.F;
@@ -136,6 +141,7 @@ struct ClothSimulator::Impl {
     for (int round = 0; round < rounds; ++round) {
       if (system.max_strain(r.x) <= scene.material.max_strain) break;
       close.clear();
+      memo = ProjectionMemo{};
       for (const auto& [vi, tri] : candidates.vertex_triangle) {
         const Vec3 p = r.x.col(vi), a = r.x.col(F(0, tri)), b = r.x.col(F(1, tri)),
                    c = r.x.col(F(2, tri));
@@ -247,8 +253,18 @@ FrameStats ClothSimulator::step() {
   bool landing_retried = false;
   bool landing_hard = false;
   int landing_depth = 0;
-  // Recursive step halving: a rejected step is redone as two half steps.
-  std::function<void(double, int)> advance = [&](double h, int depth) {
+  // Recursive step halving: a rejected step is redone as two half steps. A half step that the
+  // self-collision pass rejects again for a push-back over its bound is kept, as at the floor,
+  // unless its largest push-back is under kSelfHalvingGain of the one that had the parent step
+  // rejected (`parent_push`, 0 when the parent was not rejected for one): a push that the step's
+  // motion caused shrinks with the step, but one from a layer pressed into a tight crease does
+  // not — the repulsion springs (stiffness κ m / h²) move their pairs by the same fraction of
+  // their overlap whatever h, and the pass pushes them back. The 96×96 drape_self's hem, its
+  // vertices pressed into a fold, had every step from frame 19 on halved to the floor (64 steps
+  // a frame, 9.2 s of CPU) with pushes of 11–14 mm at each level (docs/simulation.md,
+  // "Self-collision"). The step kept must still pass the strain check after the pass.
+  constexpr double kSelfHalvingGain = 0.75;
+  std::function<void(double, int, double)> advance = [&](double h, int depth, double parent_push) {
     const Points x0 = s.x, v0 = s.v;
     const double t0 = s.t;
     const Eigen::VectorXd normal_force0 = s.normal_force;
@@ -268,8 +284,15 @@ FrameStats ClothSimulator::step() {
     }
     // A step the system already rejects is redone whatever the pass does (its result is
     // discarded): the pass runs only on a step that can be kept.
-    const int self_pairs = r.acceptable() || floor_ok ? s.resolve_self(x0, r, h).pairs : 0;
-    if (r.acceptable() || floor_ok) {
+    const SelfCollisionStats pass =
+        r.acceptable() || floor_ok ? s.resolve_self(x0, r, h) : SelfCollisionStats{};
+    const bool self_rejected = r.kind == detail::StepProblem::SelfCollision;
+    const bool push_kept = self_rejected && parent_push > 0 &&
+                           pass.max_correction >= kSelfHalvingGain * parent_push &&
+                           (!s.scene.solver.self_strain_check ||
+                            s.system.max_strain(r.x) <= s.scene.material.max_strain);
+    const int self_pairs = pass.pairs;
+    if (r.acceptable() || floor_ok || push_kept) {
       if (r.acceptable()) s.accel = r.dv / h;
       if (r.landing) {
         landing_depth = std::max(landing_depth, depth);
@@ -311,8 +334,9 @@ FrameStats ClothSimulator::step() {
     s.v = v0;
     s.t = t0;
     s.normal_force = normal_force0;
-    advance(0.5 * h, depth + 1);
-    advance(0.5 * h, depth + 1);
+    const double push = self_rejected ? pass.max_correction : 0.0;
+    advance(0.5 * h, depth + 1, push);
+    advance(0.5 * h, depth + 1, push);
   };
   // Sub-steps aim at absolute times so rounding never accumulates; s.t stays the time the last
   // accepted step evaluated pins and colliders at, so time() is the time of positions().
@@ -320,7 +344,7 @@ FrameStats ClothSimulator::step() {
   const int sub = steps << level;
   for (int k = 0; k < sub; ++k) {
     const double t_target = (frame_index - 1) * frame_time + (k + 1) * frame_time / sub;
-    advance(t_target - s.t, level);
+    advance(t_target - s.t, level, 0.0);
   }
   if (landing_retried) {
     s.landing_level = std::min(landing_levels, landing_depth);

@@ -286,5 +286,21 @@ TEST(Scenes, DrapeStaysCentredOnTheSphereAt16And32) {
   EXPECT_NEAR(hem[0], hem[1], 0.07);
 }
 
+TEST(Scenes, DrapeSelfAt96DoesNotHalveToTheFloor) {
+  // At 96×96 the drape_self pile presses its hem's vertices into a tight fold from frame 19 on,
+  // where the repulsion and the self-collision pass push them back and forth by 11–14 mm at any
+  // step size: every step was halved to the floor (64 steps a frame, 9.2 s of CPU). A half step
+  // whose push does not shrink is kept (`ClothSimulator::step`): 2–8 steps a frame, and every
+  // frame's strain still under the bound (measured: at most 8 steps, 9.6 %).
+  const Scene s =
+      load_scene(kScenes + "drape_self.toml", SceneOverrides{.frames = 24, .resolution = 96});
+  const SimResult r = simulate(s);
+  const int floor_steps = s.steps_per_frame << s.solver.max_halvings;
+  for (std::size_t f = 1; f < r.frames.size(); ++f) {
+    EXPECT_LE(r.frames[f].steps, floor_steps / 4) << f;
+    EXPECT_LT(r.frames[f].max_strain, s.material.max_strain + 1e-9) << f;
+  }
+}
+
 }  // namespace
 }  // namespace clothmix::sim

@@ -807,10 +807,18 @@ TEST(SelfCollision, ProximityCacheAnswersARetryAsANewSearch) {
 // A pass that ended with nothing to correct hands back its end positions with its pairs
 // (`SelfPairs::clean`); the next pass over them (the limiter having moved some vertices) looks
 // first only at the pairs with a moved vertex, with the result of one that looks at all.
+// Two sheets whose step brings them through each other, and a pass over them (unit masses, 3 mm).
+struct CrossingSheets {
+  double h = 1.0 / 24;
+  TwoSheets ts{Vec3(0.0, -0.3, 0.0), 0.15, 3};
+  SelfCollider sc{ts.F, Eigen::VectorXd::Ones(ts.x.cols()), 0.003, 0.3, 100};
+};
+
 TEST(SelfCollision, ResolveAfterAConvergedPassLooksOnlyAtMovedPairs) {
-  const double h = 1.0 / 24;
-  const TwoSheets ts(Vec3(0.0, -0.3, 0.0), 0.15, 3);
-  const SelfCollider sc(ts.F, Eigen::VectorXd::Ones(ts.x.cols()), 0.003, 0.3, 100);
+  const CrossingSheets cs;
+  const double h = cs.h;
+  const TwoSheets& ts = cs.ts;
+  const SelfCollider& sc = cs.sc;
   Points xa = ts.x + h * ts.v, va = ts.v;
   SelfPairs cand;
   const SelfCollisionStats first = sc.resolve(ts.x, xa, va, h, {}, &cand);
@@ -836,6 +844,43 @@ TEST(SelfCollision, ResolveAfterAConvergedPassLooksOnlyAtMovedPairs) {
   SelfPairs c1;
   ASSERT_GT(one.resolve(ts.x, xc, vc, h, {}, &c1).corrections, 0);
   EXPECT_EQ(c1.clean.cols(), 0);
+}
+
+// The coupled limiter's projections share a memo (`ProjectionMemo`): one sweep per call, the
+// "limiter" moving some vertices between calls; each call looks only at the pairs with a vertex
+// moved since their last look, and every call ends where calls that look at all pairs end.
+TEST(SelfCollision, ProjectionWithAMemoMatchesOneThatLooksAtEveryPair) {
+  const CrossingSheets cs;
+  const TwoSheets& ts = cs.ts;
+  const SelfCollider& sc = cs.sc;
+  Points x1 = ts.x + cs.h * ts.v, v1 = ts.v;
+  SelfPairs cand;
+  ASSERT_GT(sc.resolve(ts.x, x1, v1, cs.h, {}, &cand).corrections, 0);
+  Points xa = ts.x + cs.h * ts.v, xb = xa;
+  Points va = ts.v, vb = va;
+  ProjectionMemo memo;
+  int corrected = 0;
+  for (int call = 0; call < 12; ++call) {
+    std::vector<int> ma, mb;
+    const SelfCollisionStats a = sc.project(ts.x, xa, va, {}, cand, 1, &ma, &memo);
+    const SelfCollisionStats b = sc.project(ts.x, xb, vb, {}, cand, 1, &mb);
+    corrected += a.corrections;
+    EXPECT_EQ(a.corrections, b.corrections) << call;
+    EXPECT_EQ(a.max_correction, b.max_correction) << call;
+    EXPECT_EQ(ma, mb) << call;
+    ASSERT_TRUE(xa == xb) << call;
+    // The limiter's part: a few vertices of the upper sheet pulled down by 1 mm, different ones
+    // on each call, and one put back exactly where it was (not a move).
+    for (Index i = ts.x.cols() / 2 + call; i < ts.x.cols(); i += 11) {
+      xa(1, i) -= 0.001;
+      xb(1, i) -= 0.001;
+    }
+    const Index back = ts.x.cols() / 2 + 3;
+    xa(0, back) += 0.002;
+    xa(0, back) -= 0.002;
+    xb(0, back) = xa(0, back);
+  }
+  EXPECT_GT(corrected, 0);
 }
 
 // The pass's candidates (`SelfCollider::resolve`): of the pairs whose swept boxes (x0 → x1,

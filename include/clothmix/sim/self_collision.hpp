@@ -9,6 +9,7 @@
 // closest points are inside both) get the same treatment, so edges crossing each other cannot
 // pass through without a vertex coming near a triangle. Deterministic: fixed pair order,
 // Gauss–Seidel sweeps.
+#include <cstdint>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -169,6 +170,17 @@ struct SelfCollisionStats {
   double max_correction = 0;  ///< largest single position correction, m
 };
 
+/// The look state of `SelfCollider::project` carried from one call to the next on the same pairs
+/// and start positions (a default-constructed memo: every pair is looked at on the first call).
+struct ProjectionMemo {
+  std::vector<int> vertices;                 ///< the pairs' vertices, ascending, once each
+  Points at;                                 ///< their positions at the end of the last call
+  std::vector<std::int64_t> moved_at;        ///< per vertex: the look count of its last move
+  std::vector<std::int64_t> looked_at;       ///< per vertex–triangle pair: its last look
+  std::vector<std::int64_t> looked_at_edge;  ///< per edge–edge pair: its last look
+  std::int64_t stamp = 0;
+};
+
 /// The self-collision pass of one mesh. Holds the triangle list, the incident-triangle exclusion
 /// and the inverse masses (0 for pinned vertices).
 class SelfCollider {
@@ -213,10 +225,15 @@ class SelfCollider {
   /// are projected out (their inward normal velocity in v1 removed). At most `sweeps` Gauss–Seidel
   /// sweeps. `moved` (optional): the vertices moved are appended (may repeat). The strain
   /// limiter after the pass interleaves this with its edge sweeps (simulator.cpp,
-  /// `limit_after_self`). `max_correction` is the largest single correction.
+  /// `limit_after_self`). `max_correction` is the largest single correction. `memo` (optional,
+  /// the same pairs and x0 on every call that shares it): the pairs' looks carry over from the
+  /// last call, so a pair is looked at only when one of its vertices moved since its last look
+  /// (in this call or an earlier one) — the same result as looking at every pair, since whether
+  /// a pair is corrected depends only on its four vertices' start and current positions.
   SelfCollisionStats project(const Points& x0, Points& x1, Points& v1,
                              const std::vector<Collider>& colliders, const SelfPairs& pairs,
-                             int sweeps, std::vector<int>* moved = nullptr) const;
+                             int sweeps, std::vector<int>* moved = nullptr,
+                             ProjectionMemo* memo = nullptr) const;
 
   double thickness() const { return thickness_; }
   /// The mesh's edges (2 × E, as `mesh::build_topology` lists them): the edge–edge pairs' indices.
@@ -229,8 +246,8 @@ class SelfCollider {
   // sweep then looks only at the pairs with a vertex moved from there.
   SelfCollisionStats sweep(const Points& x0, Points& x1, Points& v1, double h,
                            const std::vector<Collider>& colliders, const SelfPairs& pairs,
-                           int sweeps, std::vector<int>* moved,
-                           const Points* clean = nullptr) const;
+                           int sweeps, std::vector<int>* moved, const Points* clean = nullptr,
+                           ProjectionMemo* memo = nullptr) const;
   Triangles F_;
   Eigen::Matrix2Xi edges_;  // empty without edge_edge
   Eigen::VectorXd inv_mass_;
