@@ -1196,8 +1196,8 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
   ProjectionMemo local;
   ProjectionMemo& mem = memo ? *memo : local;
   // Carried over from the memo's last call (`project`): the vertices moved since then (by the
-  // caller) count as moved now.
-  // Only the pairs' vertices are compared (the others' moves are never read).
+  // caller) count as moved now. Only the pairs' vertices are compared: the others' moves are
+  // never read.
   const bool carried = memo && mem.moved_at.size() == static_cast<std::size_t>(x1.cols()) &&
                        mem.looked_at.size() == vt_pairs.size() &&
                        mem.looked_at_edge.size() == ee_pairs.size();

@@ -72,15 +72,22 @@ struct ClothSimulator::Impl {
       r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
       r.kind = detail::StepProblem::SelfCollision;
     }
-    if (scene.solver.self_strain_check && sc.corrections > 0 && r.acceptable()) {
-      const double strain = system.max_strain(r.x);
-      if (strain > scene.material.max_strain) {
+    if (sc.corrections > 0 && r.acceptable()) {
+      if (const auto strain = strain_beyond_bound(r.x)) {
         r.problem = fmt::format("edge strain {:.1f}% above the limit {:.1f}% after self-collision",
-                                100 * strain, 100 * scene.material.max_strain);
+                                100 * *strain, 100 * scene.material.max_strain);
         r.kind = detail::StepProblem::Strain;
       }
     }
     return sc;
+  }
+  // The strain check after the pass (`solver.self_strain_check`): the largest edge strain
+  // of `pos` when it is beyond material.max_strain, else nothing (also with the check off).
+  std::optional<double> strain_beyond_bound(const Points& pos) const {
+    if (!scene.solver.self_strain_check) return std::nullopt;
+    const double strain = system.max_strain(pos);
+    if (strain > scene.material.max_strain) return strain;
+    return std::nullopt;
   }
   // Strain limiting after the self-collision pass (docs/simulation.md, "Self-collision"). The
   // system's limiter runs inside the step, before the pass, and the pass's push-outs in a tight
@@ -289,8 +296,7 @@ FrameStats ClothSimulator::step() {
     const bool self_rejected = r.kind == detail::StepProblem::SelfCollision;
     const bool push_kept = self_rejected && parent_push > 0 &&
                            pass.max_correction >= kSelfHalvingGain * parent_push &&
-                           (!s.scene.solver.self_strain_check ||
-                            s.system.max_strain(r.x) <= s.scene.material.max_strain);
+                           !s.strain_beyond_bound(r.x);
     const int self_pairs = pass.pairs;
     if (r.acceptable() || floor_ok || push_kept) {
       if (r.acceptable()) s.accel = r.dv / h;
