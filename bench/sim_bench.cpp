@@ -6,7 +6,8 @@
 //                      [--sweeps N] [--levels N] [--held-weight W] [--pin-ramp K]
 //                      [--landing-levels L]
 //                      [--strain-limit S]
-//                      [--self-strain-check 0|1] [--self-strain-rounds N]
+//                      [--self-strain-check 0|1] [--self-crossing-check 0|1]
+//                      [--self-strain-rounds N]
 //                      [--self-edge-edge 0|1] [--hash]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
 // retries, p99 and max edge strain over the run, min collider distance. A scene with
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
   double limit = -1;      // material.strain_limit override (a fraction: 0.008 = 0.8 %)
   int self_rounds = -1;   // solver.self_strain_rounds override
   int self_check = -1;    // solver.self_strain_check override (0 / 1)
+  int cross_check = -1;   // solver.self_crossing_check override (0 / 1)
   int self_ee = -1;       // solver.self_edge_edge override (0 / 1)
   bool hash = false;      // also print a hash of the positions of every frame
   for (int i = 1; i < argc; ++i) {
@@ -102,6 +104,8 @@ int main(int argc, char** argv) {
       self_rounds = std::atoi(argv[++i]);
     else if (a == "--self-strain-check" && i + 1 < argc)
       self_check = std::atoi(argv[++i]);
+    else if (a == "--self-crossing-check" && i + 1 < argc)
+      cross_check = std::atoi(argv[++i]);
     else if (a == "--self-edge-edge" && i + 1 < argc)
       self_ee = std::atoi(argv[++i]);
     else if (a == "--hash")
@@ -112,7 +116,7 @@ int main(int argc, char** argv) {
                  "[--material M] [--seed K] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] "
                  "[--refactor N] [--refactor-its N] [--tol X] [--sweeps N] [--levels N] "
                  "[--held-weight W] [--pin-ramp K] [--landing-levels L] [--strain-limit S] "
-                 "[--self-strain-check 0|1] "
+                 "[--self-strain-check 0|1] [--self-crossing-check 0|1] "
                  "[--self-strain-rounds N] [--self-edge-edge 0|1] [--hash]\n");
       return 2;
     }
@@ -149,6 +153,7 @@ int main(int argc, char** argv) {
       if (landing >= 0) scene.solver.landing_levels = landing;
       if (limit >= 0) scene.material.strain_limit = limit;
       if (self_check >= 0) scene.solver.self_strain_check = self_check != 0;
+      if (cross_check >= 0) scene.solver.self_crossing_check = cross_check != 0;
       if (self_rounds >= 0) scene.solver.self_strain_rounds = self_rounds;
       if (self_ee >= 0) scene.solver.self_edge_edge = self_ee != 0;
       sim::SimResult result;
@@ -193,16 +198,29 @@ int main(int argc, char** argv) {
           causes += result.frames[f].retry_causes;
         }
         fmt::print(
-            "self {} {} min_self_distance_mm {:.3f} retries self {} collider {} strain {} cg {} "
-            "unstable {}\n",
-            name, r, 1000 * msd, causes.self_collision, causes.collider, causes.strain, causes.cg,
-            causes.unstable);
+            "self {} {} min_self_distance_mm {:.3f} retries self {} crossing {} collider {} "
+            "strain {} cg {} unstable {}\n",
+            name, r, 1000 * msd, causes.self_collision, causes.crossing, causes.collider,
+            causes.strain, causes.cg, causes.unstable);
         double mee = HUGE_VAL;
         for (Index f = 1; f < result.motion.X.cols(); ++f)
           mee = std::min(
               mee, sim::min_edge_edge_distance(Points(frame_points(result.motion.X, f)),
                                                scene.mesh.F, 4 * scene.solver.self_thickness));
         fmt::print("edge_edge {} {} min_edge_edge_distance_mm {:.3f}\n", name, r, 1000 * mee);
+        // The cloth through itself: edges through a triangle, in the last frame and in any frame.
+        const Eigen::Matrix2Xi edges =
+            mesh::build_topology(scene.mesh.F, scene.mesh.vertex_count()).edges;
+        std::size_t last = 0;
+        int frames_with = 0;
+        for (Index f = 1; f < result.motion.X.cols(); ++f) {
+          last = sim::edge_triangle_crossings(Points(frame_points(result.motion.X, f)),
+                                              scene.mesh.F, edges)
+                     .size();
+          if (last > 0) ++frames_with;
+        }
+        fmt::print("crossings {} {} last_frame {} frames_with_any {}\n", name, r, last,
+                   frames_with);
       }
       if (hash) {
         std::uint64_t hv = 14695981039346656037ull;

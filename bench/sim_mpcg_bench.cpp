@@ -6,13 +6,19 @@
 // MultigridRefactor is what every preconditioner refresh of the simulator costs (the pattern is
 // analysed once per run); MultigridFullBuild adds the analysis (the first refresh). MultigridCycle
 // and FilteredPcgMultigrid take the smoother as a second argument (see smoother_options).
+// EdgeTriangleCrossings is the simulator's check for the cloth through itself after each step with
+// self-collision, on a sheet folded onto itself; MinSelfDistance, the per-frame closest approach
+// on the same sheet, is there for its scale.
 #include <benchmark/benchmark.h>
 
 #include <string>
 
 #include "clothmix/core/rng.hpp"
+#include "clothmix/mesh/grid.hpp"
+#include "clothmix/mesh/topology.hpp"
 #include "clothmix/sim/mpcg.hpp"
 #include "clothmix/sim/scene.hpp"
+#include "clothmix/sim/self_collision.hpp"
 #include "sim/detail/system.hpp"
 
 namespace {
@@ -161,8 +167,52 @@ void BM_FilteredPcgMultigrid(benchmark::State& state) {
   state.counters["cg_its"] = iterations;
 }
 
+// A 2 m sheet of N×N vertices in the ground plane folded in half over the line x = 0 onto itself,
+// the upper half 1 cm above the lower, every vertex moved by a seeded 5 % of an edge: two layers
+// everywhere, as in a pile.
+struct FoldedSheet {
+  Points x;
+  Triangles F;
+  Eigen::Matrix2Xi E;
+  explicit FoldedSheet(int resolution) {
+    mesh::GridOptions g;
+    g.nx = g.ny = resolution;
+    g.width = g.height = 2.0;
+    g.origin = Vec3(-1, 0, -1);
+    const mesh::TriMesh m = mesh::make_grid(g);
+    F = m.F;
+    x = m.V;
+    Rng rng(5);
+    const double edge = 2.0 / (resolution - 1);
+    for (Index i = 0; i < x.cols(); ++i) {
+      if (x(0, i) > 0) {
+        x(0, i) = -x(0, i);
+        x(1, i) += 0.01;
+      }
+      x.col(i) += 0.05 * edge * Vec3(rng.normal(), rng.normal(), rng.normal());
+    }
+    E = mesh::build_topology(F, x.cols()).edges;
+  }
+};
+
+void BM_EdgeTriangleCrossings(benchmark::State& state) {
+  const FoldedSheet f(static_cast<int>(state.range(0)));
+  std::size_t found = 0;
+  for (auto _ : state) found = sim::edge_triangle_crossings(f.x, f.F, f.E).size();
+  state.counters["vertices"] = static_cast<double>(f.x.cols());
+  state.counters["crossings"] = static_cast<double>(found);
+}
+
+void BM_MinSelfDistance(benchmark::State& state) {
+  const FoldedSheet f(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(sim::min_self_distance(f.x, f.F, 0.02));
+  state.counters["vertices"] = static_cast<double>(f.x.cols());
+}
+
 }  // namespace
 
+BENCHMARK(BM_EdgeTriangleCrossings)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MinSelfDistance)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Assemble)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MultigridFullBuild)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MultigridRefactor)->Arg(32)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);

@@ -83,11 +83,15 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
         "{:.2f}%)\n",
         target, result.motion.X.cols(), 1000 * per_frame, steps, cg, 100 * max_strain);
     if (scene.solver.self_collision) {
-      long pairs = 0;
+      long pairs = 0, crossings = 0;
+      int first_crossing = -1;
       double min_self = std::numeric_limits<double>::infinity();
-      for (const auto& f : result.frames) {
+      for (std::size_t k = 0; k < result.frames.size(); ++k) {
+        const auto& f = result.frames[k];
         pairs += f.self_collision_pairs;
         min_self = std::min(min_self, f.min_self_distance);
+        crossings += f.crossings_left;
+        if (f.crossings_left > 0 && first_crossing < 0) first_crossing = static_cast<int>(k);
       }
       std::cerr << fmt::format(
           "simulate: self-collision corrected {} pairs (vertex-triangle and edge-edge); closest "
@@ -95,6 +99,12 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
           pairs,
           std::isfinite(min_self) ? fmt::format("{:.1f} mm", 1000 * min_self)
                                   : std::string("beyond 4 x self_thickness"));
+      if (crossings > 0)
+        std::cerr << fmt::format(
+            "simulate: warning: steps kept at the step-size floor left {} edge(s) through the "
+            "cloth, the first at frame {} (crossings_left in the sidecar; a larger "
+            "solver.max_halvings lets such steps be halved further)\n",
+            crossings, first_crossing);
     }
   }
 }

@@ -526,6 +526,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     so.self_friction = sr.number_or("self_friction", so.self_friction, 0, 10);
     so.self_sweeps = static_cast<int>(sr.integer_or("self_sweeps", so.self_sweeps, 1, 1000));
     so.self_strain_check = sr.boolean_or("self_strain_check", so.self_strain_check);
+    so.self_crossing_check = sr.boolean_or("self_crossing_check", so.self_crossing_check);
     so.self_repulsion = sr.boolean_or("self_repulsion", so.self_repulsion);
     so.self_strain_rounds =
         static_cast<int>(sr.integer_or("self_strain_rounds", so.self_strain_rounds, 0, 100));
@@ -536,8 +537,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
         "strain_limit_levels, limiter_held_weight, limiter_pin_ramp, landing_levels, "
         "landing_over_band, "
         "static_friction_speed, self_collision, "
-        "self_thickness, self_friction, self_sweeps, self_strain_check, self_repulsion, "
-        "self_strain_rounds, self_edge_edge");
+        "self_thickness, self_friction, self_sweeps, self_strain_check, self_crossing_check, "
+        "self_repulsion, self_strain_rounds, self_edge_edge");
   }
 
   top.finish(

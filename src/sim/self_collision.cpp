@@ -601,6 +601,92 @@ double min_edge_edge_distance(const Points& x, const Triangles& F, double radius
   return best;
 }
 
+namespace {
+
+// `segment_through_triangle` with the triangle's normal (b − a) × (c − a) given.
+bool segment_through_plane_and_triangle(const Vec3& p0, const Vec3& p1, const Vec3& a,
+                                        const Vec3& b, const Vec3& c, const Vec3& n) {
+  const double s0 = (p0 - a).dot(n), s1 = (p1 - a).dot(n);
+  if (!(s0 * s1 < 0)) return false;
+  // The line p0 → p1 meets the plane inside the triangle when it passes each of the three edges
+  // on the same side: the signed volumes of (p0, p1, edge) have one sign (zero on an edge).
+  const Vec3 d = p1 - p0;
+  const double va = d.dot((a - p0).cross(b - p0));
+  const double vb = d.dot((b - p0).cross(c - p0));
+  const double vc = d.dot((c - p0).cross(a - p0));
+  return (va >= 0 && vb >= 0 && vc >= 0) || (va <= 0 && vb <= 0 && vc <= 0);
+}
+
+}  // namespace
+
+bool segment_through_triangle(const Vec3& p0, const Vec3& p1, const Vec3& a, const Vec3& b,
+                              const Vec3& c) {
+  return segment_through_plane_and_triangle(p0, p1, a, b, c, (b - a).cross(c - a));
+}
+
+std::vector<EdgeTriangleCrossing> edge_triangle_crossings(const Points& x, const Triangles& F,
+                                                          const Eigen::Matrix2Xi& edges) {
+  std::vector<EdgeTriangleCrossing> out;
+  if (F.cols() == 0 || edges.cols() == 0) return out;
+  const double cell = mean_edge_length(x, F);
+  if (!(cell > 0) || !std::isfinite(cell)) return out;
+  const std::vector<Box> tbox = swept_boxes(x, x, F, 0.0);
+  // What the tests of a pair read, per triangle in one place (most pairs an edge's box meets are
+  // its neighbours in the sheet, turned away by the box or the sign test): its box, its first
+  // vertex, its normal and its vertices.
+  struct Tri {
+    Box box;
+    Vec3 a, n;
+    std::array<int, 3> v{};
+  };
+  std::vector<Tri> tri(static_cast<std::size_t>(F.cols()));
+  for (Index t = 0; t < F.cols(); ++t) {
+    Tri& r = tri[static_cast<std::size_t>(t)];
+    r.box = tbox[static_cast<std::size_t>(t)];
+    r.a = x.col(F(0, t));
+    r.n = (x.col(F(1, t)) - r.a).cross(x.col(F(2, t)) - r.a);
+    for (int k = 0; k < 3; ++k) r.v[k] = F(k, t);
+  }
+  // Cells about half an edge (three quarters with the hash's scale): the folded sheet of
+  // `clothmix_sim_mpcg_bench`'s EdgeTriangleCrossings took less time than with cells an edge
+  // long at 32×32 to 128×128 (0.71–0.82×).
+  CellHash hash(Vec3::Constant(0.5 * cell));
+  hash.build(tbox);
+  std::vector<int> cand;
+  for (Index e = 0; e < edges.cols(); ++e) {
+    const int i = edges(0, e), j = edges(1, e);
+    const Vec3 p0 = x.col(i), p1 = x.col(j);
+    Box b;
+    b.add(p0);
+    b.add(p1);
+    if (!b.finite()) continue;
+    cand.clear();
+    hash.visit_unique(b, -1, [&](int t) {
+      const Tri& r = tri[static_cast<std::size_t>(t)];
+      if (!b.overlaps(r.box)) return;
+      if (!((p0 - r.a).dot(r.n) * (p1 - r.a).dot(r.n) < 0)) return;
+      for (const int k : r.v)
+        if (k == i || k == j) return;
+      if (segment_through_plane_and_triangle(p0, p1, r.a, x.col(r.v[1]), x.col(r.v[2]), r.n))
+        cand.push_back(t);
+    });
+    std::sort(cand.begin(), cand.end());
+    for (const int t : cand) out.push_back({static_cast<int>(e), t});
+  }
+  return out;
+}
+
+std::vector<EdgeTriangleCrossing> new_crossings(const Points& x0, const Points& x1,
+                                                const Triangles& F, const Eigen::Matrix2Xi& edges) {
+  std::vector<EdgeTriangleCrossing> out = edge_triangle_crossings(x1, F, edges);
+  std::erase_if(out, [&](const EdgeTriangleCrossing& c) {
+    const int t = c.triangle;
+    return segment_through_triangle(x0.col(edges(0, c.edge)), x0.col(edges(1, c.edge)),
+                                    x0.col(F(0, t)), x0.col(F(1, t)), x0.col(F(2, t)));
+  });
+  return out;
+}
+
 double min_self_distance(const Points& x, const Triangles& F, double radius) {
   double best = std::numeric_limits<double>::infinity();
   if (F.cols() == 0 || !(radius > 0)) return best;

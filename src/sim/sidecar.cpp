@@ -98,6 +98,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
     j["solver"]["self_friction"] = s.self_friction;
     j["solver"]["self_sweeps"] = s.self_sweeps;
     j["solver"]["self_strain_check"] = s.self_strain_check;
+    j["solver"]["self_crossing_check"] = s.self_crossing_check;
     j["solver"]["self_repulsion"] = s.self_repulsion;
     j["solver"]["self_edge_edge"] = s.self_edge_edge;
   }
@@ -109,6 +110,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                                       {"strain", c.strain},
                                       {"collider", c.collider},
                                       {"self_collision", c.self_collision},
+                                      {"crossing", c.crossing},
                                       {"landing", c.landing}})
       if (count > 0) o[name] = count;
     return o;
@@ -118,6 +120,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
   long total_retries = 0;
   long total_steps = 0, total_cg = 0;
   long total_self_pairs = 0;
+  long total_crossings = 0;
   double max_strain = 0, min_dist = HUGE_VAL, min_self = HUGE_VAL;
   json multigrid_from = nullptr;  // the first frame whose solves ended with the multigrid
   for (const auto& f : result.frames) {
@@ -134,9 +137,11 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
     if (s.self_collision) {
       fj["self_collision_pairs"] = f.self_collision_pairs;
       fj["min_self_distance"] = finite_or_null(f.min_self_distance);
+      fj["crossings_left"] = f.crossings_left;
     }
     frames.push_back(std::move(fj));
     total_self_pairs += f.self_collision_pairs;
+    total_crossings += f.crossings_left;
     total_retries += f.retries;
     total_causes += f.retry_causes;
     min_self = std::min(min_self, f.min_self_distance);
@@ -160,6 +165,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
   if (s.self_collision) {
     j["summary"]["self_collision_pairs"] = total_self_pairs;
     j["summary"]["min_self_distance"] = finite_or_null(min_self);
+    j["summary"]["crossings_left"] = total_crossings;
   }
   if (result.diverged)
     j["summary"]["divergence"] = {{"frame", result.diverged_frame},

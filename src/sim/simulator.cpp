@@ -33,6 +33,7 @@ struct ClothSimulator::Impl {
   Eigen::VectorXd normal_force;      // contact force per vertex at the last step's end (N)
   Eigen::VectorXd accel;             // last Δv / h, warm start of the next CG
   std::optional<SelfCollider> self;  // with solver.self_collision
+  Eigen::Matrix2Xi self_edges;       // the mesh's edges, with solver.self_crossing_check
   int landing_held = 0;   // frames in a row kept at landing_level without a landing retry
   int landing_level = 0;  // the next frame's steps are 1 / 2^landing_level of its own
 
@@ -50,6 +51,7 @@ struct ClothSimulator::Impl {
         for (int vi : p.vertices) inv(vi) = 0;
       self.emplace(s.mesh.F, std::move(inv), s.solver.self_thickness, s.solver.self_friction,
                    s.solver.self_sweeps, s.solver.self_edge_edge);
+      if (s.solver.self_crossing_check) self_edges = mesh::build_topology(s.mesh.F, n).edges;
     }
   }
 
@@ -77,6 +79,15 @@ struct ClothSimulator::Impl {
         r.problem = fmt::format("edge strain {:.1f}% above the limit {:.1f}% after self-collision",
                                 100 * *strain, 100 * scene.material.max_strain);
         r.kind = detail::StepProblem::Strain;
+      }
+    }
+    // The cloth through itself (`solver.self_crossing_check`), counted on a step rejected already
+    // as well: the halving rule (`advance`) and the floor may keep it.
+    if (self_edges.cols() > 0) {
+      sc.crossings = static_cast<int>(new_crossings(x_prev, r.x, scene.mesh.F, self_edges).size());
+      if (sc.crossings > 0 && r.acceptable()) {
+        r.problem = fmt::format("{} edge(s) through the cloth after self-collision", sc.crossings);
+        r.kind = detail::StepProblem::Crossing;
       }
     }
     return sc;
@@ -269,7 +280,9 @@ FrameStats ClothSimulator::step() {
   // their overlap whatever h, and the pass pushes them back. The 96×96 drape_self's hem, its
   // vertices pressed into a fold, had every step from frame 19 on halved to the floor (64 steps
   // a frame, 9.2 s of CPU) with pushes of 11–14 mm at each level (docs/simulation.md,
-  // "Self-collision"). The step kept must still pass the strain check after the pass.
+  // "Self-collision"); that fold was the hem gone through itself at frame 18, which the crossing
+  // check (`resolve_self`) now has redone. The step kept must still pass the strain check after
+  // the pass, and leave no edge through the cloth.
   constexpr double kSelfHalvingGain = 0.75;
   std::function<void(double, int, double)> advance = [&](double h, int depth, double parent_push) {
     const Points x0 = s.x, v0 = s.v;
@@ -296,7 +309,7 @@ FrameStats ClothSimulator::step() {
     const bool self_rejected = r.kind == detail::StepProblem::SelfCollision;
     const bool push_kept = self_rejected && parent_push > 0 &&
                            pass.max_correction >= kSelfHalvingGain * parent_push &&
-                           !s.strain_beyond_bound(r.x);
+                           !s.strain_beyond_bound(r.x) && pass.crossings == 0;
     const int self_pairs = pass.pairs;
     if (r.acceptable() || floor_ok || push_kept) {
       if (r.acceptable()) s.accel = r.dv / h;
@@ -305,6 +318,7 @@ FrameStats ClothSimulator::step() {
         if (kLevelUp * r.over_band >= landing_over) landing_hard = true;
       }
       st.self_collision_pairs += self_pairs;
+      st.crossings_left += pass.crossings;
       s.take(r);
       s.t = t0 + h;
       ++st.steps;
@@ -329,6 +343,9 @@ FrameStats ClothSimulator::step() {
         break;
       case detail::StepProblem::SelfCollision:
         ++st.retry_causes.self_collision;
+        break;
+      case detail::StepProblem::Crossing:
+        ++st.retry_causes.crossing;
         break;
       case detail::StepProblem::Landing:
         ++st.retry_causes.landing;

@@ -141,17 +141,20 @@ TEST(Scene, SelfCollisionKeys) {
   EXPECT_EQ(s.solver.self_friction, 0.2);
   EXPECT_EQ(s.solver.self_sweeps, 5);
   EXPECT_TRUE(s.solver.self_strain_check);  // the defaults
+  EXPECT_TRUE(s.solver.self_crossing_check);
   EXPECT_TRUE(s.solver.self_repulsion);
   EXPECT_EQ(s.solver.self_strain_rounds, 2);
   EXPECT_TRUE(s.solver.self_edge_edge);
   const Scene other = parse_scene(std::string(kMinimal) +
                                       "[solver]\nself_collision = true\n"
                                       "self_strain_check = false\n"
+                                      "self_crossing_check = false\n"
                                       "self_repulsion = false\n"
                                       "self_strain_rounds = 0\n"
                                       "self_edge_edge = false\n",
                                   "self.toml");
   EXPECT_FALSE(other.solver.self_strain_check);
+  EXPECT_FALSE(other.solver.self_crossing_check);
   EXPECT_FALSE(other.solver.self_repulsion);
   EXPECT_EQ(other.solver.self_strain_rounds, 0);
   EXPECT_FALSE(other.solver.self_edge_edge);

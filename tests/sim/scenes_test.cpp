@@ -12,6 +12,7 @@
 #include "clothmix/mesh/measures.hpp"
 #include "clothmix/mesh/topology.hpp"
 #include "clothmix/sim/scene.hpp"
+#include "clothmix/sim/self_collision.hpp"
 #include "clothmix/sim/simulator.hpp"
 
 namespace clothmix::sim {
@@ -286,19 +287,25 @@ TEST(Scenes, DrapeStaysCentredOnTheSphereAt16And32) {
   EXPECT_NEAR(hem[0], hem[1], 0.07);
 }
 
-TEST(Scenes, DrapeSelfAt96DoesNotHalveToTheFloor) {
-  // At 96×96 the drape_self pile presses its hem's vertices into a tight fold from frame 19 on,
-  // where the repulsion and the self-collision pass push them back and forth by 11–14 mm at any
-  // step size: every step was halved to the floor (64 steps a frame, 9.2 s of CPU). A half step
-  // whose push does not shrink is kept (`ClothSimulator::step`): 2–8 steps a frame, and every
-  // frame's strain still under the bound (measured: at most 8 steps, 9.6 %).
+TEST(Scenes, DrapeSelfAt96NeitherHalvesToTheFloorNorGoesThroughItself) {
+  // At 96×96 the drape_self pile's hem went through itself at frame 18 (a step's solve put six
+  // edges through triangles two rows away in a tight fold, the self-collision pass took back
+  // three) and stayed so: the pass keeps each vertex on the side it started the step on, so the
+  // tangle was held, its vertices pushed back and forth by 11–14 mm at any step size, and every
+  // step was halved to the floor (64 steps a frame, 9.2 s of CPU). Now a step that leaves an edge
+  // through a triangle is redone in halves (`solver.self_crossing_check`), and a half step whose
+  // push does not shrink is kept (`ClothSimulator::step`). Every frame: no edge through a
+  // triangle, at most a quarter of the floor's steps, strain under the bound.
   const Scene s =
       load_scene(kScenes + "drape_self.toml", SceneOverrides{.frames = 24, .resolution = 96});
   const SimResult r = simulate(s);
   const int floor_steps = s.steps_per_frame << s.solver.max_halvings;
+  const Eigen::Matrix2Xi edges = mesh::build_topology(s.mesh.F, s.mesh.vertex_count()).edges;
   for (std::size_t f = 1; f < r.frames.size(); ++f) {
     EXPECT_LE(r.frames[f].steps, floor_steps / 4) << f;
     EXPECT_LT(r.frames[f].max_strain, s.material.max_strain + 1e-9) << f;
+    const Points x = frame_points(r.motion.X, static_cast<Index>(f));
+    EXPECT_TRUE(edge_triangle_crossings(x, s.mesh.F, edges).empty()) << f;
   }
 }
 

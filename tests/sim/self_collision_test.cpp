@@ -8,9 +8,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numbers>
 #include <tuple>
 
 #include <Eigen/Eigenvalues>
+#include <nlohmann/json.hpp>
 
 #include "clothmix/core/rng.hpp"
 #include "clothmix/mesh/grid.hpp"
@@ -651,6 +653,60 @@ struct TwoSheets {
   }
 };
 
+TEST(SelfCollision, SegmentThroughTriangleInEveryCase) {
+  const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  EXPECT_TRUE(segment_through_triangle(Vec3(0.2, 0.2, 1), Vec3(0.3, 0.2, -1), a, b, c));
+  EXPECT_TRUE(segment_through_triangle(Vec3(0.3, 0.2, -1), Vec3(0.2, 0.2, 1), a, b, c));
+  EXPECT_TRUE(segment_through_triangle(Vec3(0.2, 0.2, 1), Vec3(0.2, 0.2, -1), b, a, c));
+  // Through the edge a–b (the boundary counts).
+  EXPECT_TRUE(segment_through_triangle(Vec3(0.5, 0, 1), Vec3(0.5, 0, -1), a, b, c));
+  // Beside the triangle, beyond each edge.
+  EXPECT_FALSE(segment_through_triangle(Vec3(0.6, 0.6, 1), Vec3(0.6, 0.6, -1), a, b, c));
+  EXPECT_FALSE(segment_through_triangle(Vec3(-0.1, 0.5, 1), Vec3(-0.1, 0.5, -1), a, b, c));
+  EXPECT_FALSE(segment_through_triangle(Vec3(0.5, -0.1, 1), Vec3(0.5, -0.1, -1), a, b, c));
+  // Both ends on one side, an end in the plane, the segment in the plane, a degenerate triangle.
+  EXPECT_FALSE(segment_through_triangle(Vec3(0.2, 0.2, 1), Vec3(0.2, 0.2, 0.1), a, b, c));
+  EXPECT_FALSE(segment_through_triangle(Vec3(0.2, 0.2, 1), Vec3(0.2, 0.2, 0), a, b, c));
+  EXPECT_FALSE(segment_through_triangle(Vec3(-1, 0.2, 0), Vec3(1, 0.2, 0), a, b, c));
+  EXPECT_FALSE(segment_through_triangle(Vec3(0.2, 0, 1), Vec3(0.2, 0, -1), a, b, 2 * b));
+}
+
+// Two sheets cutting through each other (the upper one of TwoSheets tilted down through the
+// lower): the hashed search finds exactly the crossings of the definition, every edge against
+// every triangle without a common vertex; a step from positions without crossings puts them all
+// there, a step that starts with them none.
+TEST(SelfCollision, EdgeTriangleCrossingsMatchTheirDefinitionPairByPair) {
+  const TwoSheets apart(Vec3::Zero(), 0.0, 7);
+  const Index na = apart.x.cols() / 2;
+  Points cut = apart.x;
+  for (Index i = na; i < cut.cols(); ++i) cut(1, i) += 0.3 * cut(0, i);
+  const auto brute = [&](const Points& x) {
+    std::vector<std::pair<int, int>> out;
+    for (Index e = 0; e < apart.E.cols(); ++e)
+      for (Index t = 0; t < apart.F.cols(); ++t) {
+        const int i = apart.E(0, e), j = apart.E(1, e);
+        bool common = false;
+        for (int k = 0; k < 3; ++k) common = common || apart.F(k, t) == i || apart.F(k, t) == j;
+        if (!common && segment_through_triangle(x.col(i), x.col(j), x.col(apart.F(0, t)),
+                                                x.col(apart.F(1, t)), x.col(apart.F(2, t))))
+          out.emplace_back(static_cast<int>(e), static_cast<int>(t));
+      }
+    return out;
+  };
+  const auto listed = [](const std::vector<EdgeTriangleCrossing>& c) {
+    std::vector<std::pair<int, int>> out;
+    for (const auto& k : c) out.emplace_back(k.edge, k.triangle);
+    return out;
+  };
+  EXPECT_TRUE(brute(apart.x).empty());
+  EXPECT_TRUE(edge_triangle_crossings(apart.x, apart.F, apart.E).empty());
+  const auto expected = brute(cut);
+  ASSERT_GE(expected.size(), 20u);  // the cut runs across the whole sheet
+  EXPECT_EQ(listed(edge_triangle_crossings(cut, apart.F, apart.E)), expected);
+  EXPECT_EQ(listed(new_crossings(apart.x, cut, apart.F, apart.E)), expected);
+  EXPECT_TRUE(new_crossings(cut, cut, apart.F, apart.E).empty());
+}
+
 // The documented definition, pair by pair over all pairs: swept boxes (x → x + h v, inflated by
 // radius / 2) overlapping, then closer than radius or approaching to within it in the step.
 struct SweptBox {
@@ -1033,6 +1089,41 @@ TEST(SelfCollision, CrossingStripsDoNotPassThroughEachOther) {
   EXPECT_LT(b_over_a(off).second, 0.05);
   // Deterministic.
   EXPECT_EQ(simulate(on).motion.X, r.motion.X);
+}
+
+// Without edge–edge pairs strip B falls through strip A, nothing in the pass stopping it. Flat, B
+// goes from above A to below it within one step, which no check of where a step ends can see;
+// turned 60° about A's axis it lies through A at the end of the steps of its passage. The crossing
+// check (`solver.self_crossing_check`) redoes those in halves down to the floor, where they are
+// kept and their crossings counted (`crossings_left`, in the sidecar too). With the check off
+// neither happens.
+TEST(SelfCollision, StepThroughTheClothIsHalvedThenCountedAtTheFloor) {
+  Scene s = crossing_strips(false);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(std::numbers::pi / 3, Vec3::UnitX()).matrix();
+  for (Index i = 16; i < s.mesh.V.cols(); ++i)
+    s.mesh.V.col(i) = turn * (s.mesh.V.col(i) - Vec3(0, 0.6, 0)) + Vec3(0, 0.6, 0);
+  ASSERT_TRUE(s.solver.self_crossing_check);  // the default
+  const SimResult r = simulate(s);
+  int retries = 0, left = 0;
+  for (const auto& f : r.frames) {
+    retries += f.retry_causes.crossing;
+    left += f.crossings_left;
+  }
+  EXPECT_GE(retries, s.solver.max_halvings);
+  EXPECT_GT(left, 0);
+  const auto j = nlohmann::json::parse(sidecar_json(s, r));
+  EXPECT_EQ(j["summary"]["crossings_left"], left);
+  EXPECT_EQ(j["summary"]["retry_causes"]["crossing"], retries);
+  s.solver.self_crossing_check = false;
+  const SimResult off = simulate(s);
+  for (const auto& f : off.frames) {
+    EXPECT_EQ(f.retry_causes.crossing, 0);
+    EXPECT_EQ(f.crossings_left, 0);
+  }
+  const Eigen::Matrix2Xi edges = mesh::build_topology(s.mesh.F, s.mesh.vertex_count()).edges;
+  const Index last = r.motion.X.cols() - 1;
+  EXPECT_EQ(edge_triangle_crossings(frame_points(r.motion.X, last), s.mesh.F, edges).empty(),
+            edge_triangle_crossings(frame_points(off.motion.X, last), s.mesh.F, edges).empty());
 }
 
 // A small free triangle 9 mm above a pinned one, falling at 0.5 m/s (21 mm per step at 24 steps

@@ -461,7 +461,7 @@ TEST(ClothSimulator, StepIsHalvedWhenStrainExceedsTheLimit) {
     // Every retry is counted under its cause, and here the cause is the strain.
     EXPECT_EQ(f.retry_causes.strain, f.retries);
     EXPECT_EQ(f.retry_causes.cg + f.retry_causes.collider + f.retry_causes.unstable +
-                  f.retry_causes.self_collision,
+                  f.retry_causes.self_collision + f.retry_causes.crossing,
               0);
   }
   EXPECT_GT(retries, 0);

@@ -195,6 +195,12 @@ struct SolverSettings {
   /// (paper drape_self 48×48: 9.9 % instead of 16.5 %; leather 56×56: 9.7 % instead of 17.4 %).
   /// Before the rounds it halved to the floor at 128×128. docs/simulation.md, "Self-collision".
   bool self_strain_check = true;
+  /// With self_collision: a step that leaves an edge through a triangle it was not through at the
+  /// start (`new_crossings`, after the pass and its limiter) is redone in halves (retry cause
+  /// `crossing`), as one the pass pushed too far; at the floor it is kept. The 96×96 drape_self's
+  /// hem went through itself at frame 18 and stayed so (2 % of its edges beyond 1 % strain from
+  /// frame 24 on). docs/simulation.md, "Self-collision".
+  bool self_crossing_check = true;
   /// With self_collision: a damped penalty spring in the implicit solve for every vertex–triangle
   /// pair closer than 2 · self_thickness (or approaching to within it in the step), before the
   /// pass (`repulsion` in self_collision.hpp; docs/simulation.md, "Self-collision").

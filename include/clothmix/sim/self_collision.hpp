@@ -48,6 +48,32 @@ double min_self_distance(const Points& x, const Triangles& F, double radius);
 /// pair is that close. O(E) with a spatial hash.
 double min_edge_edge_distance(const Points& x, const Triangles& F, double radius);
 
+/// An edge (column of a 2 × E edge list) that passes through a triangle (column of F) sharing
+/// no vertex with it: the cloth goes through itself there.
+struct EdgeTriangleCrossing {
+  int edge = 0;
+  int triangle = 0;
+};
+
+/// Whether the segment p0–p1 passes through the triangle (a, b, c): its ends strictly on opposite
+/// sides of the triangle's plane, and the point where it meets the plane inside the triangle or on
+/// its boundary (signed volumes, no division). Degenerate triangles and segments in the plane do
+/// not cross.
+bool segment_through_triangle(const Vec3& p0, const Vec3& p1, const Vec3& a, const Vec3& b,
+                              const Vec3& c);
+
+/// The edge–triangle crossings of the mesh at x (edge ascending, then triangle), the edge list
+/// `edges` (2 × E) over the vertices of F: a spatial hash of the triangles' boxes, cells about one
+/// mean edge long, O(E + T) for a cloth sheet.
+std::vector<EdgeTriangleCrossing> edge_triangle_crossings(const Points& x, const Triangles& F,
+                                                          const Eigen::Matrix2Xi& edges);
+
+/// The crossings at x1 that were not crossings at x0 (same order): what a step from x0 to x1 put
+/// through the cloth. A crossing the step started with is not counted (an imported pose that
+/// intersects itself does not make every step fail).
+std::vector<EdgeTriangleCrossing> new_crossings(const Points& x0, const Points& x1,
+                                                const Triangles& F, const Eigen::Matrix2Xi& edges);
+
 /// A vertex and a non-incident triangle near each other at the start of a step (repulsion in the
 /// implicit solve, docs/simulation.md "Self-collision").
 struct ProximityPair {
@@ -168,6 +194,9 @@ struct SelfCollisionStats {
   int sweeps = 0;       ///< Gauss–Seidel sweeps run (the last found nothing to correct, unless
                         ///< the sweep limit was reached)
   double max_correction = 0;  ///< largest single position correction, m
+  int crossings = 0;  ///< edges left through a triangle that were not at the start of the step
+                      ///< (`new_crossings`): set by the simulator's check after the pass and
+                      ///< its limiter, not by the SelfCollider's calls
 };
 
 /// The look state of `SelfCollider::project` carried from one call to the next on the same pairs

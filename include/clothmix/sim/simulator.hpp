@@ -27,7 +27,8 @@ struct RetryCauses {
   int strain = 0;    ///< an edge above material.max_strain (also after the self-collision pass)
   int collider = 0;  ///< a vertex deeper than max(2 · thickness, 1 cm) inside a collider
   int self_collision = 0;  ///< the self-collision pass moved a vertex back too far
-  int landing = 0;  ///< a landing step left too many edges beyond the band (solver.landing_levels)
+  int crossing = 0;  ///< the step left an edge through a triangle (after the self-collision pass)
+  int landing = 0;   ///< a landing step left too many edges beyond the band (solver.landing_levels)
 
   RetryCauses& operator+=(const RetryCauses& o) {
     unstable += o.unstable;
@@ -35,6 +36,7 @@ struct RetryCauses {
     strain += o.strain;
     collider += o.collider;
     self_collision += o.self_collision;
+    crossing += o.crossing;
     landing += o.landing;
     return *this;
   }
@@ -58,6 +60,11 @@ struct FrameStats {
   /// among pairs closer than 4 · solver.self_thickness, m (+inf when none is, or when
   /// self-collision is off).
   double min_self_distance = std::numeric_limits<double>::infinity();
+  /// Edges that the frame's steps left through a triangle of the cloth, summed over its steps
+  /// (`new_crossings`, with solver.self_crossing_check): only a step kept at the step-size floor
+  /// (solver.max_halvings) can leave one, the check redoing every other in halves. 0 with the check
+  /// off or self-collision off.
+  int crossings_left = 0;
   /// The preconditioner in use at the frame's end is the multigrid (from the start, or since an
   /// "auto" run turned to it; `PreconditionerType::Auto`).
   bool multigrid = false;

@@ -23,7 +23,7 @@
 namespace clothmix::sim::detail {
 
 /// What made a step not acceptable (the first check that failed, in the order of the checks).
-enum class StepProblem { None, Unstable, Cg, Strain, Collider, SelfCollision, Landing };
+enum class StepProblem { None, Unstable, Cg, Strain, Collider, SelfCollision, Crossing, Landing };
 
 struct StepOutcome {
   Points x, v;
