@@ -63,8 +63,8 @@ bool segment_through_triangle(const Vec3& p0, const Vec3& p1, const Vec3& a, con
                               const Vec3& c);
 
 /// The edge–triangle crossings of the mesh at x (edge ascending, then triangle), the edge list
-/// `edges` (2 × E) over the vertices of F: a spatial hash of the triangles' boxes, cells about one
-/// mean edge long, O(E + T) for a cloth sheet.
+/// `edges` (2 × E) over the vertices of F: a spatial hash of the triangles' boxes, cells about
+/// three quarters of a mean edge, O(E + T) for a cloth sheet.
 std::vector<EdgeTriangleCrossing> edge_triangle_crossings(const Points& x, const Triangles& F,
                                                           const Eigen::Matrix2Xi& edges);
 
