@@ -8,7 +8,7 @@
 //                      [--strain-limit S]
 //                      [--self-strain-check 0|1] [--self-crossing-check 0|1]
 //                      [--self-strain-rounds N]
-//                      [--self-edge-edge 0|1] [--hash]
+//                      [--self-edge-edge 0|1] [--self-solve-friction 0|1] [--hash]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
 // retries, p99 and max edge strain over the run, min collider distance. A scene with
 // self-collision adds a line with the smallest frame-end self distance (mm) and the retries by
@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
   int self_check = -1;    // solver.self_strain_check override (0 / 1)
   int cross_check = -1;   // solver.self_crossing_check override (0 / 1)
   int self_ee = -1;       // solver.self_edge_edge override (0 / 1)
+  int self_sf = -1;       // solver.self_solve_friction override (0 / 1)
   bool hash = false;      // also print a hash of the positions of every frame
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -108,16 +109,19 @@ int main(int argc, char** argv) {
       cross_check = std::atoi(argv[++i]);
     else if (a == "--self-edge-edge" && i + 1 < argc)
       self_ee = std::atoi(argv[++i]);
+    else if (a == "--self-solve-friction" && i + 1 < argc)
+      self_sf = std::atoi(argv[++i]);
     else if (a == "--hash")
       hash = true;
     else {
-      fmt::print(stderr,
-                 "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
-                 "[--material M] [--seed K] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] "
-                 "[--refactor N] [--refactor-its N] [--tol X] [--sweeps N] [--levels N] "
-                 "[--held-weight W] [--pin-ramp K] [--landing-levels L] [--strain-limit S] "
-                 "[--self-strain-check 0|1] [--self-crossing-check 0|1] "
-                 "[--self-strain-rounds N] [--self-edge-edge 0|1] [--hash]\n");
+      fmt::print(
+          stderr,
+          "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
+          "[--material M] [--seed K] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] "
+          "[--refactor N] [--refactor-its N] [--tol X] [--sweeps N] [--levels N] "
+          "[--held-weight W] [--pin-ramp K] [--landing-levels L] [--strain-limit S] "
+          "[--self-strain-check 0|1] [--self-crossing-check 0|1] "
+          "[--self-strain-rounds N] [--self-edge-edge 0|1] [--self-solve-friction 0|1] [--hash]\n");
       return 2;
     }
   }
@@ -156,6 +160,7 @@ int main(int argc, char** argv) {
       if (cross_check >= 0) scene.solver.self_crossing_check = cross_check != 0;
       if (self_rounds >= 0) scene.solver.self_strain_rounds = self_rounds;
       if (self_ee >= 0) scene.solver.self_edge_edge = self_ee != 0;
+      if (self_sf >= 0) scene.solver.self_solve_friction = self_sf != 0;
       sim::SimResult result;
       const std::clock_t cpu0 = std::clock();
       try {

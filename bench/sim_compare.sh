@@ -5,6 +5,7 @@
 # e.g. bench/sim_compare.sh build/release 48 64 "flag drop drape drape_self"
 # SCENES: flag, drop, drape, drape_self (self-collision on in both simulators; see sim_blender.py).
 # Prints the load average first: figures from a loaded machine compare only as CPU ratios.
+# SIM_BENCH_ARGS: further clothmix_sim_bench options, e.g. "--self-solve-friction 1".
 set -eu
 build=$1
 frames=${2:-120}
@@ -27,7 +28,8 @@ printf "$fmt" scene res clothmix_ms blender_ms ratio steps cg_its cm_p99% bl_p99
   cm_cpu bl_cpu cpu_ratio
 for s in $scenes; do
   for r in $resolutions; do
-    cm=$(OMP_NUM_THREADS=1 $pin "$bench" --frames "$frames" --res "$r" --scenes "$s" --csv |
+    # shellcheck disable=SC2086
+    cm=$(OMP_NUM_THREADS=1 $pin "$bench" --frames "$frames" --res "$r" --scenes "$s" --csv ${SIM_BENCH_ARGS:-} |
       grep "^$s,$r," | tail -1)
     cm_ms=$(echo "$cm" | cut -d, -f4)
     cm_steps=$(echo "$cm" | cut -d, -f5)

@@ -531,6 +531,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     so.self_strain_rounds =
         static_cast<int>(sr.integer_or("self_strain_rounds", so.self_strain_rounds, 0, 100));
     so.self_edge_edge = sr.boolean_or("self_edge_edge", so.self_edge_edge);
+    so.self_solve_friction = sr.boolean_or("self_solve_friction", so.self_solve_friction);
     sr.finish(
         "cg_tolerance, cg_max_iterations, max_halvings, thickness, max_speed, "
         "preconditioner, refactor_interval, refactor_iterations, strain_limit_sweeps, "
@@ -538,7 +539,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
         "landing_over_band, "
         "static_friction_speed, self_collision, "
         "self_thickness, self_friction, self_sweeps, self_strain_check, self_crossing_check, "
-        "self_repulsion, self_strain_rounds, self_edge_edge");
+        "self_repulsion, self_strain_rounds, self_edge_edge, self_solve_friction");
   }
 
   top.finish(

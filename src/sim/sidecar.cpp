@@ -101,6 +101,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
     j["solver"]["self_crossing_check"] = s.self_crossing_check;
     j["solver"]["self_repulsion"] = s.self_repulsion;
     j["solver"]["self_edge_edge"] = s.self_edge_edge;
+    j["solver"]["self_solve_friction"] = s.self_solve_friction;
   }
   // Only the causes that occurred, so a frame without retries has an empty object.
   const auto causes_json = [](const RetryCauses& c) {

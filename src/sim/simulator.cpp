@@ -24,6 +24,10 @@
 
 namespace clothmix::sim {
 
+// With solver.self_solve_friction, a contact that the self-collision pass moved keeps the
+// Coulomb clamp for this many accepted steps (`Impl::clamped`).
+constexpr int kSelfClampSteps = 24;
+
 struct ClothSimulator::Impl {
   Scene scene;
   detail::ClothSystem system;
@@ -34,8 +38,12 @@ struct ClothSimulator::Impl {
   Eigen::VectorXd accel;             // last Δv / h, warm start of the next CG
   std::optional<SelfCollider> self;  // with solver.self_collision
   Eigen::Matrix2Xi self_edges;       // the mesh's edges, with solver.self_crossing_check
-  int landing_held = 0;   // frames in a row kept at landing_level without a landing retry
-  int landing_level = 0;  // the next frame's steps are 1 / 2^landing_level of its own
+  // With solver.self_solve_friction: per vertex, the accepted steps left for which it keeps the
+  // Coulomb clamp (kSelfClampSteps from a step in which the self-collision pass moved it).
+  std::vector<int> self_clamp_left;
+  std::vector<char> self_clamped;  // the mask handed to the system's step
+  int landing_held = 0;            // frames in a row kept at landing_level without a landing retry
+  int landing_level = 0;           // the next frame's steps are 1 / 2^landing_level of its own
 
   explicit Impl(const Scene& s) : scene(s), system(s) {
     x = system.pinned_start_positions();
@@ -65,10 +73,16 @@ struct ClothSimulator::Impl {
   SelfCollisionStats resolve_self(const Points& x_prev, detail::StepOutcome& r, double h) const {
     SelfCollisionStats sc;
     if (!self || !r.finite) return sc;
-    const Points x_solved = scene.solver.self_strain_rounds > 0 ? r.x : Points();
+    const bool keep = scene.solver.self_strain_rounds > 0 || scene.solver.self_solve_friction;
+    const Points x_solved = keep ? r.x : Points();
     SelfPairs candidates;
     sc = self->resolve(x_prev, r.x, r.v, h, scene.colliders, &candidates);
     limit_after_self(x_prev, x_solved, r, h, sc, candidates);
+    if (scene.solver.self_solve_friction) {
+      r.self_moved.assign(static_cast<std::size_t>(r.x.cols()), 0);
+      for (Index i = 0; i < r.x.cols(); ++i)
+        r.self_moved[static_cast<std::size_t>(i)] = r.x.col(i) != x_solved.col(i) ? 1 : 0;
+    }
     const double limit = std::max(2 * scene.solver.self_thickness, 0.01);
     if (sc.max_correction > limit && r.acceptable()) {
       r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
@@ -193,8 +207,24 @@ struct ClothSimulator::Impl {
         if (r.x.col(i) != limited.col(i)) pushed[static_cast<std::size_t>(i)] = 1;
     }
   }
+  // The contacts that keep the Coulomb clamp in the next step (solver.self_solve_friction), or
+  // nothing (the system's default: with self-collision, every contact).
+  const std::vector<char>* clamped() {
+    if (!self || !scene.solver.self_solve_friction) return nullptr;
+    const auto n = static_cast<std::size_t>(x.cols());
+    self_clamp_left.resize(n, 0);
+    self_clamped.resize(n);
+    for (std::size_t i = 0; i < n; ++i) self_clamped[i] = self_clamp_left[i] > 0 ? 1 : 0;
+    return &self_clamped;
+  }
   // Takes the state of a step.
   void take(detail::StepOutcome& r) {
+    if (!r.self_moved.empty()) {
+      self_clamp_left.resize(r.self_moved.size(), 0);
+      for (std::size_t i = 0; i < r.self_moved.size(); ++i)
+        self_clamp_left[i] =
+            r.self_moved[i] ? kSelfClampSteps : std::max(0, self_clamp_left[i] - 1);
+    }
     x = std::move(r.x);
     v = std::move(r.v);
     normal_force = std::move(r.normal_force);
@@ -230,7 +260,7 @@ FrameStats ClothSimulator::current_stats() const {
 
 ClothSimulator::StepReport ClothSimulator::step_once(double h) {
   Impl& s = *impl_;
-  auto r = s.system.step(s.x, s.v, s.t, h, &s.normal_force);
+  auto r = s.system.step(s.x, s.v, s.t, h, &s.normal_force, nullptr, s.clamped());
   StepReport out;
   out.cg_iterations = r.cg_iterations;
   out.cg_converged = r.cg_converged;
@@ -289,7 +319,8 @@ FrameStats ClothSimulator::step() {
     const double t0 = s.t;
     const Eigen::VectorXd normal_force0 = s.normal_force;
     const Eigen::VectorXd guess = s.accel.size() ? Eigen::VectorXd(s.accel * h) : Eigen::VectorXd();
-    auto r = s.system.step(s.x, s.v, s.t, h, &s.normal_force, s.accel.size() ? &guess : nullptr);
+    auto r = s.system.step(s.x, s.v, s.t, h, &s.normal_force, s.accel.size() ? &guess : nullptr,
+                           s.clamped());
     st.cg_iterations += r.cg_iterations;
     const bool fatal = !r.finite || r.too_fast;
     // At the smallest step a converged, finite step is kept even with strain or contact slightly

@@ -512,8 +512,8 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
 }
 
 StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double h,
-                              const Eigen::VectorXd* normal_force,
-                              const Eigen::VectorXd* guess) const {
+                              const Eigen::VectorXd* normal_force, const Eigen::VectorXd* guess,
+                              const std::vector<char>* clamped) const {
   StepOutcome out;
   Eigen::VectorXd b;
   assemble_into_pattern(x, v, t, h, b, nullptr, nullptr);
@@ -536,13 +536,18 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   // stretched on the ground relaxes where it lies: its elastic forces are orders of magnitude
   // above friction. (Sticking contacts before — all three components prescribed while a
   // per-vertex test held — froze the strain limiter's 0.8 % into a landed sheet for good.)
-  const bool implicit_friction = !scene_.solver.self_collision;
+  // With self-collision the contacts keep the clamp after the solve (known limitation, below),
+  // all of them unless a mask names those that do (`clamped`, solver.self_solve_friction).
+  const bool all_clamped = scene_.solver.self_collision && !clamped;
+  const auto solve_friction = [&](Index i) {
+    return !all_clamped && !(clamped && (*clamped)[static_cast<std::size_t>(i)]);
+  };
   const double vs = scene_.solver.static_friction_speed;
   enum class Rub { None, Viscous, Sliding };
   const bool carried = normal_force && normal_force->size() == n_;
   // Which friction the solve gives vertex i (from its start velocity and last normal force).
   const auto rub_of = [&](Index i) {
-    if (!implicit_friction || !carried || contact_of[static_cast<std::size_t>(i)] < 0 ||
+    if (!solve_friction(i) || !carried || contact_of[static_cast<std::size_t>(i)] < 0 ||
         (*normal_force)(i) <= 0)
       return Rub::None;
     const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];
@@ -631,7 +636,8 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   // friction that holds stops the sheet sliding out on the ground, so the drape_self pile folds
   // into tight creases that the self-collision pass resolves with pushes over its 1 cm step
   // criterion (32×32: 20 steps per frame instead of 1.9 with the sticking contacts of before); see
-  // docs/simulation.md.
+  // docs/simulation.md. With solver.self_solve_friction only the contacts the pass moved lately
+  // keep it (`clamped`).
   const double thick = scene_.solver.thickness;
   for (Index i = 0; i < n_; ++i) {
     Vec3 vi = v.col(i) + dv.segment<3>(3 * i);
@@ -668,7 +674,7 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
         const Vec3 vt_new =
             lt <= dvmax ? Vec3::Zero() : Vec3(vt * (1.0 - dvmax / std::max(lt, 1e-300)));
         vi = vi.dot(nrm) * nrm + vt_new;
-        if (implicit_friction && lt <= dvmax && jn > 0) held[static_cast<std::size_t>(i)] = 1;
+        if (solve_friction(i) && lt <= dvmax && jn > 0) held[static_cast<std::size_t>(i)] = 1;
       }
       out.x.col(i) = x.col(i) + h * vi;
       // The normal velocity that carried the vertex onto the surface is spent (inelastic).
@@ -695,7 +701,7 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     for (Index i = 0; i < n_; ++i) {
       Vec3 dvl = (out.x.col(i) - before.col(i)) / h;
       const int c = contact_of[static_cast<std::size_t>(i)];
-      if (c >= 0 && implicit_friction) {
+      if (c >= 0 && solve_friction(i)) {
         // A sliding contact's limiter move is not turned into a tangential velocity: friction
         // takes it (before, `v += Δx / h` on contacts drove the drop's 32×32 slide).
         const Vec3 nrm = contact_normal[static_cast<std::size_t>(i)];

@@ -69,15 +69,28 @@ TEST(Friction, StretchedSheetOnTheGroundRelaxesWhereItLies) {
   EXPECT_LT(r.frames.back().kinetic_energy, 1e-8);
 }
 
-// A sheet sliding at 1 m/s stops after about v² / (2 μ g) = 10.2 cm, as a block would (measured
-// 9.6 cm: backward Euler's h v / 2 short).
-TEST(Friction, SlidingSheetStopsAfterCoulombsDistance) {
+// The 8×8 sheet on the ground sliding along x at 1 m/s, for a second at four steps a frame.
+Scene sliding_sheet() {
   Scene s = sheet_on_ground(8);
   s.steps_per_frame = 4;
   s.frames = 25;
   s.initial_velocity = Points::Zero(3, s.mesh.vertex_count());
   s.initial_velocity.row(0).setOnes();
-  const SimResult r = simulate(s);
+  return s;
+}
+
+// The 8×8 sheet on a slope of `degrees`, for two seconds.
+Scene sheet_on_slope(double degrees) {
+  Scene s = sheet_on_ground(8);
+  s.gravity = slope_gravity(degrees);
+  s.frames = 49;
+  return s;
+}
+
+// A sheet sliding at 1 m/s stops after about v² / (2 μ g) = 10.2 cm, as a block would (measured
+// 9.6 cm: backward Euler's h v / 2 short).
+TEST(Friction, SlidingSheetStopsAfterCoulombsDistance) {
+  const SimResult r = simulate(sliding_sheet());
   const double expected = 1.0 / (2 * 0.5 * 9.81);
   const Vec3 moved = centroid(r, 24) - centroid(r, 0);
   EXPECT_NEAR(moved.x(), expected, 0.1 * expected);
@@ -88,9 +101,7 @@ TEST(Friction, SlidingSheetStopsAfterCoulombsDistance) {
 // On a 15° slope (tan 15° = 0.27 < μ) friction holds the sheet: it creeps at most at
 // `solver.static_friction_speed` (1 mm/s): measured 0.8 mm over the last 1.5 s.
 TEST(Friction, SheetHoldsOnASlopeBelowTheFrictionAngle) {
-  Scene s = sheet_on_ground(8);
-  s.gravity = slope_gravity(15);
-  s.frames = 49;
+  const Scene s = sheet_on_slope(15);
   const SimResult r = simulate(s);
   const double moved = (centroid(r, 48) - centroid(r, 12)).norm();
   EXPECT_LT(moved, s.solver.static_friction_speed * 36 / s.fps);
@@ -109,6 +120,25 @@ TEST(Friction, SheetSlidesDownASlopeAboveTheFrictionAngle) {
   const Vec3 moved = centroid(r, 24) - centroid(r, 0);
   EXPECT_NEAR(moved.x(), 0.5 * a * 1.0, 0.05 * 0.5 * a);
   EXPECT_NEAR(moved.z(), 0.0, 1e-4);
+}
+
+// With self-collision on and `solver.self_solve_friction`, collider friction is in the solve too,
+// except for the contacts the self-collision pass moved lately: a lone sheet, which the pass
+// never touches, slides to a stop and holds on a slope as without self-collision, the same bits.
+// With the Coulomb clamp after the solve for every contact (false, as before) it moves otherwise
+// (by 0.01 % of the 9.6 cm slide; on the slope it holds still where friction in the solve lets
+// it creep 1 mm at `static_friction_speed`).
+TEST(Friction, SelfCollidingSheetHasFrictionInTheSolve) {
+  for (const Scene& base : {sliding_sheet(), sheet_on_slope(15)}) {
+    const SimResult plain = simulate(base);
+    Scene s = base;
+    s.solver.self_collision = true;
+    s.solver.self_solve_friction = true;
+    const SimResult solved = simulate(s);
+    EXPECT_EQ(solved.motion.X, plain.motion.X);
+    s.solver.self_solve_friction = false;
+    EXPECT_NE(simulate(s).motion.X, plain.motion.X);
+  }
 }
 
 }  // namespace

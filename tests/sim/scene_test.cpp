@@ -145,19 +145,22 @@ TEST(Scene, SelfCollisionKeys) {
   EXPECT_TRUE(s.solver.self_repulsion);
   EXPECT_EQ(s.solver.self_strain_rounds, 2);
   EXPECT_TRUE(s.solver.self_edge_edge);
+  EXPECT_FALSE(s.solver.self_solve_friction);
   const Scene other = parse_scene(std::string(kMinimal) +
                                       "[solver]\nself_collision = true\n"
                                       "self_strain_check = false\n"
                                       "self_crossing_check = false\n"
                                       "self_repulsion = false\n"
                                       "self_strain_rounds = 0\n"
-                                      "self_edge_edge = false\n",
+                                      "self_edge_edge = false\n"
+                                      "self_solve_friction = true\n",
                                   "self.toml");
   EXPECT_FALSE(other.solver.self_strain_check);
   EXPECT_FALSE(other.solver.self_crossing_check);
   EXPECT_FALSE(other.solver.self_repulsion);
   EXPECT_EQ(other.solver.self_strain_rounds, 0);
   EXPECT_FALSE(other.solver.self_edge_edge);
+  EXPECT_TRUE(other.solver.self_solve_friction);
   EXPECT_FALSE(parse_scene(kMinimal, "min.toml").solver.self_collision);
   const InputError e =
       parse_error(std::string(kMinimal) + "[solver]\nself_collision = true\nself_thickness = 0\n");

@@ -397,6 +397,48 @@ TEST(ClothSystem, MultigridIsKeptWhileTheSheetRestsOnTheGround) {
   EXPECT_LT(sys.kinetic_energy(v), 1e-6);  // and the sheet did rest
 }
 
+// The system step's `clamped` mask (self-collision runs, `solver.self_solve_friction`): no vertex
+// clamped is the step without self-collision (friction in the solve), every vertex clamped is the
+// self-collision step of before (the Coulomb clamp after the solve for every contact), bit for
+// bit; half clamped is neither. A sheet sliding over the ground at 1 m/s, lying on it since the
+// first step, so its contacts press and have friction from the second on.
+TEST(ClothSystem, ClampedContactsKeepTheCoulombClampTheOthersFrictionInTheSolve) {
+  Scene plain = small_sheet(8, 0.0);
+  plain.colliders.push_back(Collider{});
+  plain.colliders.back().friction = 0.5;
+  for (Index i = 0; i < plain.mesh.vertex_count(); ++i) plain.mesh.V(1, i) = plain.solver.thickness;
+  Scene self = plain;
+  self.solver.self_collision = true;
+  self.solver.self_repulsion = false;  // no pair is close: only the friction differs
+  const detail::ClothSystem sys_plain(plain), sys_self(self);
+  const auto n = static_cast<std::size_t>(plain.mesh.vertex_count());
+  const std::vector<char> none(n, 0), all(n, 1);
+  std::vector<char> half(n, 0);
+  for (std::size_t i = 0; i < n; i += 2) half[i] = 1;
+  const auto run = [&](const detail::ClothSystem& sys, const std::vector<char>* mask) {
+    Points x = sys.pinned_start_positions(), v = Points::Zero(3, x.cols());
+    v.row(0).setOnes();
+    Eigen::VectorXd normal_force;
+    const double h = 1.0 / 96;
+    for (int k = 0; k < 6; ++k) {
+      auto r =
+          sys.step(x, v, h * k, h, normal_force.size() ? &normal_force : nullptr, nullptr, mask);
+      EXPECT_TRUE(r.acceptable()) << r.problem;
+      normal_force = r.normal_force;
+      x = r.x;
+      v = r.v;
+    }
+    return v;
+  };
+  const Points solved = run(sys_plain, nullptr), clamp = run(sys_self, nullptr);
+  EXPECT_EQ(run(sys_self, &none), solved);
+  EXPECT_EQ(run(sys_self, &all), clamp);
+  EXPECT_NE(solved, clamp);
+  const Points mixed = run(sys_self, &half);
+  EXPECT_NE(mixed, solved);
+  EXPECT_NE(mixed, clamp);
+}
+
 // A sheet lying still on the ground: the right-hand side of its solve is round-off, and the CG
 // stops at once on the absolute test (`PcgOptions::absolute`) instead of running 3–5 iterations
 // to shrink the round-off by the relative tolerance; the sheet stays where it lies.

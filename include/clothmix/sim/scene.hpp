@@ -218,6 +218,14 @@ struct SolverSettings {
   /// vertex coming near a triangle. false: vertex–triangle pairs only (as before).
   /// docs/simulation.md, "Self-collision".
   bool self_edge_edge = true;
+  /// With self_collision: collider friction in the solve, as without self-collision, for every
+  /// contact but those the self-collision pass moved in the last 24 steps (layers pressed in a
+  /// pile), which keep the Coulomb clamp after the solve. false (default): the clamp for every
+  /// contact, as before. On, the 128×128 drape_self's first 24 frames take 1.35 instead of 2.61
+  /// steps a frame (0.45–0.59× the CPU) and the 64×64 one's 120 frames 0.83–0.87×, but 32×32 and
+  /// 48×48 cost 1.13–1.16×, and the sheet, held on the sphere, comes down later and on its other
+  /// side (docs/simulation.md, "Self-collision with friction in the solve").
+  bool self_solve_friction = false;
 };
 
 /// Everything a run needs. Built by load_scene() or by hand.

@@ -40,6 +40,8 @@ struct StepOutcome {
   bool landing = false;  // a vertex became a collider contact in this step
   double over_band = 0;  // with landing and solver.landing_levels: the fraction of the edges
                          // beyond material.strain_limit before the strain limiter
+  std::vector<char>
+      self_moved;  // with self-collision: the vertices its pass moved (`resolve_self`)
   StepProblem kind = StepProblem::None;  // the first check that failed
   std::string problem;                   // why, for messages (empty when acceptable)
   bool acceptable() const { return kind == StepProblem::None; }
@@ -80,9 +82,13 @@ class ClothSystem {
   /// StepOutcome::normal_force, which sets the friction of the contacts that pressed and releases
   /// those that pulled.
   /// `guess` (3N, optional) warm-starts the CG.
+  /// `clamped` (N, optional, self-collision runs): the contacts that keep the Coulomb clamp after
+  /// the solve instead of friction in it — with self-collision on, every contact without it (see
+  /// `step`).
   StepOutcome step(const Points& x, const Points& v, double t, double h,
                    const Eigen::VectorXd* normal_force = nullptr,
-                   const Eigen::VectorXd* guess = nullptr) const;
+                   const Eigen::VectorXd* guess = nullptr,
+                   const std::vector<char>* clamped = nullptr) const;
   /// Strain limiting (Provot 1995; Bridson et al. 2002): Gauss–Seidel sweeps that shorten every
   /// edge stretched beyond (1 + limit) l0, moving vertices in inverse proportion to their mass
   /// (pinned vertices do not move); edges compressed below (1 − limit) l0 are lengthened likewise
