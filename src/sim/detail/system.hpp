@@ -40,8 +40,9 @@ struct StepOutcome {
   bool landing = false;  // a vertex became a collider contact in this step
   double over_band = 0;  // with landing and solver.landing_levels: the fraction of the edges
                          // beyond material.strain_limit before the strain limiter
-  std::vector<char>
-      self_moved;  // with self-collision: the vertices its pass moved (`resolve_self`)
+  // With solver.self_solve_friction: the vertices the self-collision pass (or its limiter
+  // rounds) moved in this step, 1 each (`ClothSimulator`'s resolve_self).
+  std::vector<char> self_moved;
   StepProblem kind = StepProblem::None;  // the first check that failed
   std::string problem;                   // why, for messages (empty when acceptable)
   bool acceptable() const { return kind == StepProblem::None; }
