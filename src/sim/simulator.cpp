@@ -25,8 +25,8 @@
 namespace clothmix::sim {
 
 // With solver.self_solve_friction, a contact that the self-collision pass moved keeps the
-// Coulomb clamp for this many accepted steps (`Impl::clamped`).
-constexpr int kSelfClampSteps = 24;
+// Coulomb clamp for this many accepted steps (`Impl::self_clamp_left`).
+constexpr char kSelfClampSteps = 24;
 
 struct ClothSimulator::Impl {
   Scene scene;
@@ -39,11 +39,11 @@ struct ClothSimulator::Impl {
   std::optional<SelfCollider> self;  // with solver.self_collision
   Eigen::Matrix2Xi self_edges;       // the mesh's edges, with solver.self_crossing_check
   // With solver.self_solve_friction: per vertex, the accepted steps left for which it keeps the
-  // Coulomb clamp (kSelfClampSteps from a step in which the self-collision pass moved it).
-  std::vector<int> self_clamp_left;
-  std::vector<char> self_clamped;  // the mask handed to the system's step
-  int landing_held = 0;            // frames in a row kept at landing_level without a landing retry
-  int landing_level = 0;           // the next frame's steps are 1 / 2^landing_level of its own
+  // Coulomb clamp (kSelfClampSteps from a step in which the self-collision pass moved it); nonzero
+  // is the mask the system's step takes (`clamped`).
+  std::vector<char> self_clamp_left;
+  int landing_held = 0;   // frames in a row kept at landing_level without a landing retry
+  int landing_level = 0;  // the next frame's steps are 1 / 2^landing_level of its own
 
   explicit Impl(const Scene& s) : scene(s), system(s) {
     x = system.pinned_start_positions();
@@ -211,19 +211,17 @@ struct ClothSimulator::Impl {
   // nothing (the system's default: with self-collision, every contact).
   const std::vector<char>* clamped() {
     if (!self || !scene.solver.self_solve_friction) return nullptr;
-    const auto n = static_cast<std::size_t>(x.cols());
-    self_clamp_left.resize(n, 0);
-    self_clamped.resize(n);
-    for (std::size_t i = 0; i < n; ++i) self_clamped[i] = self_clamp_left[i] > 0 ? 1 : 0;
-    return &self_clamped;
+    self_clamp_left.resize(static_cast<std::size_t>(x.cols()), 0);
+    return &self_clamp_left;
   }
   // Takes the state of a step.
   void take(detail::StepOutcome& r) {
     if (!r.self_moved.empty()) {
       self_clamp_left.resize(r.self_moved.size(), 0);
       for (std::size_t i = 0; i < r.self_moved.size(); ++i)
-        self_clamp_left[i] =
-            r.self_moved[i] ? kSelfClampSteps : std::max(0, self_clamp_left[i] - 1);
+        self_clamp_left[i] = r.self_moved[i]
+                                 ? kSelfClampSteps
+                                 : static_cast<char>(std::max(0, self_clamp_left[i] - 1));
     }
     x = std::move(r.x);
     v = std::move(r.v);

@@ -83,9 +83,9 @@ class ClothSystem {
   /// StepOutcome::normal_force, which sets the friction of the contacts that pressed and releases
   /// those that pulled.
   /// `guess` (3N, optional) warm-starts the CG.
-  /// `clamped` (N, optional, self-collision runs): the contacts that keep the Coulomb clamp after
-  /// the solve instead of friction in it — with self-collision on, every contact without it (see
-  /// `step`).
+  /// `clamped` (N, optional, self-collision runs): nonzero for the contacts that keep the Coulomb
+  /// clamp after the solve instead of friction in it — with self-collision on, every contact
+  /// without it (see `step`).
   StepOutcome step(const Points& x, const Points& v, double t, double h,
                    const Eigen::VectorXd* normal_force = nullptr,
                    const Eigen::VectorXd* guess = nullptr,
