@@ -3,8 +3,9 @@
 //                      [--material M] [--seed K]
 //                      [--pre jacobi|sgs|ichol|cholesky|multigrid] [--refactor N]
 //                      [--refactor-its N] [--tol X]
-//                      [--sweeps N] [--levels N] [--held-weight W] [--pin-ramp K]
-//                      [--landing-levels L]
+//                      [--sweeps N] [--levels N] [--relaxation W] [--held-weight W]
+//                      [--pin-ramp K]
+//                      [--landing-levels L] [--landing-min-edge M]
 //                      [--strain-limit S]
 //                      [--self-strain-check 0|1] [--self-crossing-check 0|1]
 //                      [--self-strain-rounds N]
@@ -51,22 +52,24 @@ int main(int argc, char** argv) {
   std::string material;
   long long seed = -1;  // scene seed override (the wind's gusts)
   bool csv = false;
-  std::string pre;        // preconditioner override: jacobi, ichol, cholesky, multigrid
-  int refactor = -1;      // solver.refactor_interval override
-  int refactor_its = -1;  // solver.refactor_iterations override
-  double tol = 0;         // solver.cg_tolerance override
-  int sweeps = -1;        // solver.strain_limit_sweeps override
-  int levels = -1;        // solver.strain_limit_levels override
-  double held = -1;       // solver.limiter_held_weight override
-  int pin_ramp = -1;      // solver.limiter_pin_ramp override
-  int landing = -1;       // solver.landing_levels override
-  double limit = -1;      // material.strain_limit override (a fraction: 0.008 = 0.8 %)
-  int self_rounds = -1;   // solver.self_strain_rounds override
-  int self_check = -1;    // solver.self_strain_check override (0 / 1)
-  int cross_check = -1;   // solver.self_crossing_check override (0 / 1)
-  int self_ee = -1;       // solver.self_edge_edge override (0 / 1)
-  int self_sf = -1;       // solver.self_solve_friction override (0 / 1)
-  bool hash = false;      // also print a hash of the positions of every frame
+  std::string pre;           // preconditioner override: jacobi, ichol, cholesky, multigrid
+  int refactor = -1;         // solver.refactor_interval override
+  int refactor_its = -1;     // solver.refactor_iterations override
+  double tol = 0;            // solver.cg_tolerance override
+  int sweeps = -1;           // solver.strain_limit_sweeps override
+  int levels = -1;           // solver.strain_limit_levels override
+  double relax = -1;         // solver.strain_limit_relaxation override
+  double held = -1;          // solver.limiter_held_weight override
+  int pin_ramp = -1;         // solver.limiter_pin_ramp override
+  int landing = -1;          // solver.landing_levels override
+  double landing_edge = -1;  // solver.landing_min_edge override (m)
+  double limit = -1;         // material.strain_limit override (a fraction: 0.008 = 0.8 %)
+  int self_rounds = -1;      // solver.self_strain_rounds override
+  int self_check = -1;       // solver.self_strain_check override (0 / 1)
+  int cross_check = -1;      // solver.self_crossing_check override (0 / 1)
+  int self_ee = -1;          // solver.self_edge_edge override (0 / 1)
+  int self_sf = -1;          // solver.self_solve_friction override (0 / 1)
+  bool hash = false;         // also print a hash of the positions of every frame
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -93,12 +96,16 @@ int main(int argc, char** argv) {
       sweeps = std::atoi(argv[++i]);
     else if (a == "--levels" && i + 1 < argc)
       levels = std::atoi(argv[++i]);
+    else if (a == "--relaxation" && i + 1 < argc)
+      relax = std::atof(argv[++i]);
     else if (a == "--held-weight" && i + 1 < argc)
       held = std::atof(argv[++i]);
     else if (a == "--pin-ramp" && i + 1 < argc)
       pin_ramp = std::atoi(argv[++i]);
     else if (a == "--landing-levels" && i + 1 < argc)
       landing = std::atoi(argv[++i]);
+    else if (a == "--landing-min-edge" && i + 1 < argc)
+      landing_edge = std::atof(argv[++i]);
     else if (a == "--strain-limit" && i + 1 < argc)
       limit = std::atof(argv[++i]);
     else if (a == "--self-strain-rounds" && i + 1 < argc)
@@ -118,8 +125,9 @@ int main(int argc, char** argv) {
           stderr,
           "usage: clothmix_sim_bench [--frames F] [--res 16,32] [--scenes flag,drop] "
           "[--material M] [--seed K] [--csv] [--pre jacobi|sgs|ichol|cholesky|multigrid] "
-          "[--refactor N] [--refactor-its N] [--tol X] [--sweeps N] [--levels N] "
-          "[--held-weight W] [--pin-ramp K] [--landing-levels L] [--strain-limit S] "
+          "[--refactor N] [--refactor-its N] [--tol X] [--sweeps N] [--levels N] [--relaxation W] "
+          "[--held-weight W] [--pin-ramp K] [--landing-levels L] [--landing-min-edge M] "
+          "[--strain-limit S] "
           "[--self-strain-check 0|1] [--self-crossing-check 0|1] "
           "[--self-strain-rounds N] [--self-edge-edge 0|1] [--self-solve-friction 0|1] [--hash]\n");
       return 2;
@@ -152,9 +160,11 @@ int main(int argc, char** argv) {
       if (tol > 0) scene.solver.cg_tolerance = tol;
       if (sweeps >= 0) scene.solver.strain_limit_sweeps = sweeps;
       if (levels >= 0) scene.solver.strain_limit_levels = levels;
+      if (relax >= 0) scene.solver.strain_limit_relaxation = relax;
       if (held >= 0) scene.solver.limiter_held_weight = held;
       if (pin_ramp >= 0) scene.solver.limiter_pin_ramp = pin_ramp;
       if (landing >= 0) scene.solver.landing_levels = landing;
+      if (landing_edge >= 0) scene.solver.landing_min_edge = landing_edge;
       if (limit >= 0) scene.material.strain_limit = limit;
       if (self_check >= 0) scene.solver.self_strain_check = self_check != 0;
       if (cross_check >= 0) scene.solver.self_crossing_check = cross_check != 0;

@@ -174,10 +174,11 @@ void validate(const Scene& s) {
          "one per vertex");
   if (!(s.solver.cg_tolerance >= 0) || s.solver.cg_max_iterations < 1 ||
       s.solver.max_halvings < 0 || !(s.solver.thickness >= 0) || !(s.solver.max_speed > 0) ||
-      s.solver.landing_levels < 0 || !(s.solver.landing_over_band >= 0))
+      s.solver.landing_levels < 0 || !(s.solver.landing_over_band >= 0) ||
+      !(s.solver.landing_min_edge >= 0))
     fail("solver", "invalid solver settings",
-         "tolerance ≥ 0 (0 = automatic), positive iterations and speed, landing levels and "
-         "fraction ≥ 0");
+         "tolerance ≥ 0 (0 = automatic), positive iterations and speed, landing levels, "
+         "fraction and edge ≥ 0");
   if (s.solver.self_collision && (!(s.solver.self_thickness > 0) ||
                                   !(s.solver.self_friction >= 0) || s.solver.self_sweeps < 1))
     fail("solver.self_thickness", "invalid self-collision settings",
@@ -514,6 +515,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
         static_cast<int>(sr.integer_or("strain_limit_sweeps", so.strain_limit_sweeps, 0, 1000));
     so.strain_limit_levels =
         static_cast<int>(sr.integer_or("strain_limit_levels", so.strain_limit_levels, 0, 30));
+    so.strain_limit_relaxation =
+        sr.number_or("strain_limit_relaxation", so.strain_limit_relaxation, 1, 1.99);
     so.limiter_held_weight = sr.number_or("limiter_held_weight", so.limiter_held_weight, 0, 1);
     so.limiter_pin_ramp =
         static_cast<int>(sr.integer_or("limiter_pin_ramp", so.limiter_pin_ramp, 0, 1000));
@@ -521,6 +524,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
         sr.number_or("static_friction_speed", so.static_friction_speed, 1e-9, 1);
     so.landing_levels = static_cast<int>(sr.integer_or("landing_levels", so.landing_levels, 0, 6));
     so.landing_over_band = sr.number_or("landing_over_band", so.landing_over_band, 0, 1);
+    so.landing_min_edge = sr.number_or("landing_min_edge", so.landing_min_edge, 0, 1e3);
     so.self_collision = sr.boolean_or("self_collision", so.self_collision);
     so.self_thickness = sr.number_or("self_thickness", so.self_thickness, 1e-5, 1);
     so.self_friction = sr.number_or("self_friction", so.self_friction, 0, 10);
@@ -535,8 +539,9 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     sr.finish(
         "cg_tolerance, cg_max_iterations, max_halvings, thickness, max_speed, "
         "preconditioner, refactor_interval, refactor_iterations, strain_limit_sweeps, "
-        "strain_limit_levels, limiter_held_weight, limiter_pin_ramp, landing_levels, "
-        "landing_over_band, "
+        "strain_limit_levels, strain_limit_relaxation, limiter_held_weight, limiter_pin_ramp, "
+        "landing_levels, "
+        "landing_over_band, landing_min_edge, "
         "static_friction_speed, self_collision, "
         "self_thickness, self_friction, self_sweeps, self_strain_check, self_crossing_check, "
         "self_repulsion, self_strain_rounds, self_edge_edge, self_solve_friction");

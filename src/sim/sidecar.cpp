@@ -89,9 +89,13 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                  {"max_speed", s.max_speed},
                  {"strain_limit_sweeps", s.strain_limit_sweeps},
                  {"strain_limit_levels", s.strain_limit_levels},
+                 {"strain_limit_relaxation", s.strain_limit_relaxation},
                  {"limiter_held_weight", s.limiter_held_weight},
                  {"limiter_pin_ramp", s.limiter_pin_ramp},
                  {"static_friction_speed", s.static_friction_speed},
+                 {"landing_levels", s.landing_levels},
+                 {"landing_over_band", s.landing_over_band},
+                 {"landing_min_edge", s.landing_min_edge},
                  {"self_collision", s.self_collision}};
   if (s.self_collision) {
     j["solver"]["self_thickness"] = s.self_thickness;
@@ -162,6 +166,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                   {"max_strain", max_strain},
                   {"min_collider_distance", finite_or_null(min_dist)},
                   {"multigrid_from_frame", multigrid_from},
+                  {"landing_levels", result.landing_levels},
                   {"diverged", result.diverged}};
   if (s.self_collision) {
     j["summary"]["self_collision_pairs"] = total_self_pairs;

@@ -242,6 +242,7 @@ const Points& ClothSimulator::velocities() const { return impl_->v; }
 double ClothSimulator::time() const { return impl_->t; }
 int ClothSimulator::frame() const { return impl_->frame; }
 const Eigen::VectorXd& ClothSimulator::vertex_masses() const { return impl_->system.mass(); }
+int ClothSimulator::landing_levels() const { return impl_->system.landing_levels(); }
 
 FrameStats ClothSimulator::current_stats() const {
   FrameStats st;
@@ -293,7 +294,7 @@ FrameStats ClothSimulator::step() {
   // it at quarter steps to the end (3.7 steps a frame, 2.3× the CPU of no sub-steps). A probe
   // the level above cannot take is retried like any landing step.
   constexpr int kLandingProbe = 4;
-  const int landing_levels = s.scene.solver.landing_levels;
+  const int landing_levels = s.system.landing_levels();
   const double landing_over = s.scene.solver.landing_over_band;
   constexpr double kLevelUp = 3;
   bool landing_retried = false;
@@ -422,6 +423,7 @@ SimResult simulate(const Scene& scene, const SimulateOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   ClothSimulator sim(scene);
   SimResult res;
+  res.landing_levels = sim.landing_levels();
   const Index n = sim.positions().cols();
   res.motion.mesh = scene.mesh;
   res.motion.fps = scene.fps;

@@ -99,6 +99,14 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
     rest_lengths_(e) = uv ? (m.uv.col(a) - m.uv.col(b)).norm() : (m.V.col(a) - m.V.col(b)).norm();
     if (!(rest_lengths_(e) > 0)) rest_lengths_(e) = 1e-9;
   }
+  if (ne > 0) {
+    std::vector<double> sorted(rest_lengths_.begin(), rest_lengths_.end());
+    const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+    std::nth_element(sorted.begin(), mid, sorted.end());
+    median_rest_edge_ = *mid;
+  }
+  // The landing sub-steps only where the mesh is coarse enough for them (solver.landing_min_edge).
+  if (median_rest_edge_ < scene_.solver.landing_min_edge) scene_.solver.landing_levels = 0;
 
   // Edges around each vertex (ascending), for the strain limiter's worklist.
   vertex_edge_start_.assign(static_cast<std::size_t>(n_) + 1, 0);
@@ -1020,6 +1028,8 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
   // not creep off the sphere. Measured in docs/simulation.md ("Held contacts in the limiter").
   auto& inv = limiter_inv_mass_;
   inv.resize(static_cast<std::size_t>(n_));
+  auto& plain = limiter_plain_;
+  plain.resize(static_cast<std::size_t>(n_));
   const double held_weight = scene_.solver.limiter_held_weight;
   // Heavier near the pins (solver.limiter_pin_ramp). A pinned corner that the wind's load
   // stretches — the flag's hem at the pole, the solve leaving its first edge 12–14 % long — was
@@ -1036,7 +1046,18 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
     const double near_pin =
         limiter_pin_scale_.empty() ? 1.0 : limiter_pin_scale_[static_cast<std::size_t>(i)];
     inv[static_cast<std::size_t>(i)] = pin ? 0.0 : (hold ? held_weight : 1.0) / mass_(i) * near_pin;
+    plain[static_cast<std::size_t>(i)] = !pin && (!hold || held_weight == 1.0) && near_pin == 1.0;
   }
+  // Over-relaxed projections (solver.strain_limit_relaxation, ω): an edge out of the band is
+  // moved past the band's edge by (ω − 1) times how far out it was, at most to the band's other
+  // edge, where both its vertices move with their plain weight. At a whole-step landing of the
+  // 128×128 drop the plain sweeps ran into the 192-sweep cap on 17 of 31 calls (about 12 700 edges
+  // still corrected per sweep, the ones over the slack halving only every 17 sweeps); with
+  // ω = 1.9, 2 of 31, a quarter of the edge visits. Not next to pins, held contacts or in the pin
+  // ramp: there the weights differ and over-relaxed corrections are fought over (the flag's
+  // pinned corner stayed at 10.5 % instead of under 9 %). docs/simulation.md, "Over-relaxed
+  // strain limiting".
+  const double omega = scene_.solver.strain_limit_relaxation;
   const auto queue_around = [&](int vtx, int e) {
     for (const int f : edges_around(vtx)) {
       auto& set = f > e ? cur : next;
@@ -1104,7 +1125,10 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
           const double lmax = (1 + limit) * l0;
           const double lmin = (1 - limit) * l0;
           if (l <= lmax && l >= lmin) continue;
-          const double target = l > lmax ? lmax : lmin;
+          double target = l > lmax ? lmax : lmin;
+          if (omega != 1.0 && plain[static_cast<std::size_t>(a)] &&
+              plain[static_cast<std::size_t>(b)])
+            target = std::clamp(target - (omega - 1) * (l - target), lmin, lmax);
           const double wa = inv[static_cast<std::size_t>(a)];
           const double wb = inv[static_cast<std::size_t>(b)];
           if (wa + wb == 0) continue;

@@ -186,6 +186,20 @@ TEST(Scene, LimiterPinRampKey) {
   EXPECT_EQ(e.where().key, "solver.limiter_pin_ramp");
 }
 
+TEST(Scene, StrainLimitRelaxationKey) {
+  EXPECT_EQ(parse_scene(kMinimal, "min.toml").solver.strain_limit_relaxation, 1.9);
+  EXPECT_EQ(
+      parse_scene(std::string(kMinimal) + "[solver]\nstrain_limit_relaxation = 1\n", "min.toml")
+          .solver.strain_limit_relaxation,
+      1.0);
+  for (const char* bad : {"0.5", "2.0"})
+    EXPECT_EQ(
+        parse_error(std::string(kMinimal) + "[solver]\nstrain_limit_relaxation = " + bad + "\n")
+            .where()
+            .key,
+        "solver.strain_limit_relaxation");
+}
+
 TEST(Scene, LandingSubStepKeys) {
   const Scene plain = parse_scene(kMinimal, "min.toml");
   EXPECT_EQ(plain.solver.landing_levels, 0);
@@ -195,11 +209,18 @@ TEST(Scene, LandingSubStepKeys) {
       "min.toml");
   EXPECT_EQ(set.solver.landing_levels, 3);
   EXPECT_EQ(set.solver.landing_over_band, 0.05);
+  EXPECT_EQ(plain.solver.landing_min_edge, 0.0);
+  EXPECT_EQ(parse_scene(std::string(kMinimal) + "[solver]\nlanding_min_edge = 0.03\n", "min.toml")
+                .solver.landing_min_edge,
+            0.03);
+  EXPECT_EQ(parse_error(std::string(kMinimal) + "[solver]\nlanding_min_edge = -1\n").where().key,
+            "solver.landing_min_edge");
   EXPECT_EQ(parse_error(std::string(kMinimal) + "[solver]\nlanding_levels = 7\n").where().key,
             "solver.landing_levels");
   EXPECT_EQ(parse_error(std::string(kMinimal) + "[solver]\nlanding_over_band = -0.1\n").where().key,
             "solver.landing_over_band");
   EXPECT_EQ(load_scene(kScenes + "drop.toml").solver.landing_levels, 2);
+  EXPECT_EQ(load_scene(kScenes + "drop.toml").solver.landing_min_edge, 0.028);
   EXPECT_EQ(load_scene(kScenes + "drape.toml").solver.landing_levels, 0);
 }
 

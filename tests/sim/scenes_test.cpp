@@ -68,6 +68,37 @@ TEST(Scenes, DropLandsInSubStepsWithinBlendersStrain) {
   EXPECT_LT(with.frames.back().kinetic_energy, 1e-4);
 }
 
+TEST(Scenes, DropLandsInWholeStepsWhereItsEdgesAreShort) {
+  // solver.landing_min_edge: the landing sub-steps only on a mesh whose median rest edge is at
+  // least that long. The shipped drop (0.028 m) takes them up to 72×72 (2.82 cm edges) and lands
+  // whole from 73×73 on: at 80×80–128×128 the quarter steps left 2–4 % of the edges beyond the
+  // band, over their 2 % threshold, and laid wrinkles the coarser sheets do not have
+  // (docs/simulation.md, "Landing sub-steps").
+  const auto levels = [](int res) {
+    return ClothSimulator(load_scene(kScenes + "drop.toml", SceneOverrides{.resolution = res}))
+        .landing_levels();
+  };
+  EXPECT_EQ(levels(16), 2);
+  EXPECT_EQ(levels(72), 2);
+  EXPECT_EQ(levels(73), 0);
+  EXPECT_EQ(levels(128), 0);
+  // Below the bound the run is the one without sub-steps, bit for bit; above it, the one without
+  // the bound (16×16: 13.3 cm edges).
+  const Scene s = load_scene(kScenes + "drop.toml", SceneOverrides{.frames = 30});
+  Scene whole = s, shorter = s, plain = s, off = s;
+  whole.solver.landing_min_edge = 0.2;
+  shorter.solver.landing_min_edge = 0.1;
+  plain.solver.landing_min_edge = 0;
+  off.solver.landing_levels = 0;
+  const SimResult r_whole = simulate(whole), r_off = simulate(off);
+  const SimResult r_shorter = simulate(shorter), r_plain = simulate(plain);
+  EXPECT_EQ(r_whole.landing_levels, 0);
+  EXPECT_EQ(r_shorter.landing_levels, 2);
+  EXPECT_TRUE(r_whole.motion.X == r_off.motion.X);
+  EXPECT_TRUE(r_shorter.motion.X == r_plain.motion.X);
+  EXPECT_FALSE(r_whole.motion.X == r_plain.motion.X);
+}
+
 TEST(Scenes, SilkDropLeavesItsQuarterStepsOnceItLies) {
   // The silk drop lands in sub-steps like the cotton one, but lying on the ground it re-lands a
   // few vertices on every step and those steps leave 0.75–0.9 % of its edges beyond the band (the

@@ -96,6 +96,39 @@ TEST(ClothSystem, StrainLimiterMovesHeldContactsWithTheirWeight) {
   EXPECT_EQ(strain_one, strain_free);
 }
 
+// Over-relaxed projections (solver.strain_limit_relaxation): a free 33×33 sheet squeezed 10 %
+// along x (a sheet landed shorter than it is) and crumpled by a millimetre: the fine sweeps with
+// plain projections move the length error about an edge a sweep and are still over 1.25 % after
+// the default 192 sweeps (1.26 %); over-relaxed they reach a quarter of the limit within 128
+// (0.83 %: converged). An edge at a held contact is projected plainly, so a sheet whose every
+// vertex is held is limited bit for bit as without relaxation.
+TEST(ClothSystem, OverRelaxedLimiterConvergesInFewerSweeps) {
+  Scene s = small_sheet(33);
+  Points squeezed = s.mesh.V;
+  squeezed.row(0) *= 0.9;
+  for (Index i = 0; i < squeezed.cols(); ++i) {
+    const double k = static_cast<double>(i);
+    squeezed.col(i) +=
+        0.0012 * Vec3(std::sin(1.7 * k), std::sin(2.3 * k + 1), std::sin(0.9 * k + 2));
+  }
+  const double limit = s.material.strain_limit;
+  const auto limited = [&](double omega, int sweeps, const std::vector<char>* held) {
+    Scene t = s;
+    t.solver.strain_limit_relaxation = omega;
+    t.solver.strain_limit_levels = 0;  // fine sweeps only
+    detail::ClothSystem sys(t);
+    Points x = squeezed;
+    sys.limit_strain(x, limit, sweeps, held);
+    return std::pair{x, sys.max_strain(x)};
+  };
+  ASSERT_GT(detail::ClothSystem(s).max_strain(squeezed), 0.09);
+  const double band = (1 + 0.25) * limit + 1e-12;
+  EXPECT_GT(limited(1.0, 192, nullptr).second, band);
+  EXPECT_LT(limited(1.9, 128, nullptr).second, band);
+  const std::vector<char> all_held(static_cast<std::size_t>(squeezed.cols()), 1);
+  EXPECT_EQ(limited(1.9, 192, &all_held).first, limited(1.0, 192, &all_held).first);
+}
+
 // A 4 m strip of 256 edges pinned at its right end and stretched 4 % along its length: the
 // Gauss–Seidel sweeps move the length error about one edge per sweep against the edge order, so
 // 192 of them leave the far end out of the band; the coarse levels (the default) shorten the
@@ -285,6 +318,9 @@ TEST(ClothSimulator, EveryPreconditionerGivesTheSameMotionAndRepeatableBits) {
   s.frames = 4;
   s.solver.cg_tolerance = 1e-9;
   s.solver.cg_max_iterations = 5000;
+  // Plain limiter projections: over-relaxed, the limiter turns the solves' 1e-9 differences into
+  // 1.2e-5 m (which edges end a sweep just outside the band), and this test is of the solves.
+  s.solver.strain_limit_relaxation = 1.0;
   s.solver.preconditioner = PreconditionerType::BlockJacobi;
   const SimResult ref = simulate(s);
   for (const auto kind : {PreconditionerType::Multigrid, PreconditionerType::Cholesky,

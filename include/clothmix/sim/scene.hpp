@@ -161,6 +161,12 @@ struct SolverSettings {
                                   ///< edges cut into segments of 2, 4, …, 2^levels edges, used
                                   ///< when the sweeps have not converged after 32 (0: plain
                                   ///< Gauss–Seidel sweeps only)
+  /// Over-relaxation ω of the strain limiter's projections, in [1, 2): an edge out of the band is
+  /// moved past the band's edge by (ω − 1) times how far out it was (at most to the band's other
+  /// edge), between vertices that move with their plain weight (not pinned, held or in the pin
+  /// ramp). 1: plain Gauss–Seidel projections. See docs/simulation.md, "Over-relaxed strain
+  /// limiting".
+  double strain_limit_relaxation = 1.9;
   double limiter_held_weight = 0.2;  ///< the strain limiter moves a contact that static friction
                                      ///< holds this step with this fraction of its inverse mass
                                      ///< (0: never, 1: like a free vertex); see docs/simulation.md
@@ -178,7 +184,13 @@ struct SolverSettings {
   /// sub-steps"). 0: off. The shipped drop scene sets 2 (64×64: p99 edge strain 0.80 → 0.34 %
   /// for 1.24× the CPU); the drape does not (its 16×16 sheet then no longer drapes like 32×32).
   int landing_levels = 0;
-  double landing_over_band = 0.02;      ///< fraction of the edges, see landing_levels
+  double landing_over_band = 0.02;  ///< fraction of the edges, see landing_levels
+  /// The landing sub-steps are taken only on a mesh whose median rest edge is at least this long
+  /// (m; 0: any mesh). Finer sheets' quarter steps miss landing_over_band (the cotton drop: 1–2 %
+  /// of the edges beyond the band at 64×64, 3 cm edges; 2–4 % at 80×80, 96×96 and 128×128), lay
+  /// standing wrinkles no coarser sheet has, and cost 1.5–1.8× the CPU; `scenes/drop.toml` sets
+  /// 0.028 (docs/simulation.md, "Landing sub-steps").
+  double landing_min_edge = 0;
   double static_friction_speed = 1e-3;  ///< collider friction in the solve is Coulomb's μ F_n
                                         ///< above this tangential speed (m/s) and viscous below
                                         ///< it: a load under μ F_n creeps at most this fast

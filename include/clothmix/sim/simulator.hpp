@@ -77,6 +77,9 @@ struct SimResult {
   bool diverged = false;             ///< only with keep_partial: the run stopped early
   std::int64_t diverged_frame = -1;  ///< the frame that failed (with keep_partial)
   std::string divergence_cause;      ///< why (with keep_partial)
+  /// solver.landing_levels as the run took them: 0 where the mesh's median rest edge was shorter
+  /// than solver.landing_min_edge.
+  int landing_levels = 0;
 };
 
 /// Runs the whole scene. Throws SimulationDiverged(frame, cause) when a frame cannot be computed
@@ -111,6 +114,9 @@ class ClothSimulator {
   double time() const;                           ///< s since the start
   int frame() const;                             ///< output frames completed (0 at the start)
   const Eigen::VectorXd& vertex_masses() const;  ///< N lumped masses, kg
+  /// solver.landing_levels as this mesh takes them: 0 where its median rest edge is shorter than
+  /// solver.landing_min_edge.
+  int landing_levels() const;
   /// Statistics of the current state (steps/cg/seconds zero).
   FrameStats current_stats() const;
 

@@ -55,6 +55,11 @@ class ClothSystem {
   const Eigen::VectorXd& mass() const { return mass_; }
   const mesh::Topology& topology() const { return topo_; }
   Index vertex_count() const { return n_; }
+  /// The median of the rest edge lengths (m).
+  double median_rest_edge() const { return median_rest_edge_; }
+  /// solver.landing_levels, or 0 where the mesh's median rest edge is shorter than
+  /// solver.landing_min_edge.
+  int landing_levels() const { return scene_.solver.landing_levels; }
   /// Initial positions with pinned vertices at their path's offset at t = 0.
   Points pinned_start_positions() const;
   /// Air velocity at p and time t (mean wind plus seeded gusts).
@@ -159,6 +164,7 @@ class ClothSystem {
   /// 0.04 µm in a 1/24 s step. Moving cloth never gets near it: its Sb is 1e-3–10.
   static constexpr double kCgRestSpeed = 1e-6;
   Eigen::VectorXd rest_lengths_;
+  double median_rest_edge_ = 0;
   std::vector<TriangleRest> tri_rest_;
   std::vector<EdgeRest> edge_rest_;
   std::vector<int> pinned_;  // per vertex: pin set index or −1
@@ -240,6 +246,7 @@ class ClothSystem {
   mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
   mutable std::vector<int> limiter_moved_;  // vertices the coupled projection moved in a sweep
   mutable std::vector<double> limiter_inv_mass_;  // the limiter's weights
+  mutable std::vector<char> limiter_plain_;       // moves with its plain weight (relaxation)
   // Per vertex: the fraction of its inverse mass the limiter moves it with for its distance from
   // the pins (solver.limiter_pin_ramp); empty when no vertex is within the ramp.
   std::vector<double> limiter_pin_scale_;
