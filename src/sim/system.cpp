@@ -1053,10 +1053,10 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
   // edge, where both its vertices move with their plain weight. At a whole-step landing of the
   // 128×128 drop the plain sweeps ran into the 192-sweep cap on 17 of 31 calls (about 12 700 edges
   // still corrected per sweep, the ones over the slack halving only every 17 sweeps); with
-  // ω = 1.9, 2 of 31, a quarter of the edge visits. Not next to pins, held contacts or in the pin
-  // ramp: there the weights differ and over-relaxed corrections are fought over (the flag's
-  // pinned corner stayed at 10.5 % instead of under 9 %). docs/simulation.md, "Over-relaxed
-  // strain limiting".
+  // ω = 1.9, 10 of 29, half the edge visits. Not next to pins, held contacts or in the pin ramp:
+  // there the weights differ and over-relaxed corrections are fought over (relaxing those too,
+  // the flag's pinned corner stayed at 10.5 % instead of under 9 %). docs/simulation.md,
+  // "Over-relaxed strain limiting".
   const double omega = scene_.solver.strain_limit_relaxation;
   const auto queue_around = [&](int vtx, int e) {
     for (const int f : edges_around(vtx)) {
