@@ -99,14 +99,14 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
     rest_lengths_(e) = uv ? (m.uv.col(a) - m.uv.col(b)).norm() : (m.V.col(a) - m.V.col(b)).norm();
     if (!(rest_lengths_(e) > 0)) rest_lengths_(e) = 1e-9;
   }
-  if (ne > 0) {
+  // The landing sub-steps only where the mesh is coarse enough for them (solver.landing_min_edge):
+  // its median rest edge at least that long.
+  if (ne > 0 && scene_.solver.landing_min_edge > 0) {
     std::vector<double> sorted(rest_lengths_.begin(), rest_lengths_.end());
     const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
     std::nth_element(sorted.begin(), mid, sorted.end());
-    median_rest_edge_ = *mid;
+    if (*mid < scene_.solver.landing_min_edge) scene_.solver.landing_levels = 0;
   }
-  // The landing sub-steps only where the mesh is coarse enough for them (solver.landing_min_edge).
-  if (median_rest_edge_ < scene_.solver.landing_min_edge) scene_.solver.landing_levels = 0;
 
   // Edges around each vertex (ascending), for the strain limiter's worklist.
   vertex_edge_start_.assign(static_cast<std::size_t>(n_) + 1, 0);

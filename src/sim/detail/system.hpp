@@ -55,8 +55,6 @@ class ClothSystem {
   const Eigen::VectorXd& mass() const { return mass_; }
   const mesh::Topology& topology() const { return topo_; }
   Index vertex_count() const { return n_; }
-  /// The median of the rest edge lengths (m).
-  double median_rest_edge() const { return median_rest_edge_; }
   /// solver.landing_levels, or 0 where the mesh's median rest edge is shorter than
   /// solver.landing_min_edge.
   int landing_levels() const { return scene_.solver.landing_levels; }
@@ -164,7 +162,6 @@ class ClothSystem {
   /// 0.04 µm in a 1/24 s step. Moving cloth never gets near it: its Sb is 1e-3–10.
   static constexpr double kCgRestSpeed = 1e-6;
   Eigen::VectorXd rest_lengths_;
-  double median_rest_edge_ = 0;
   std::vector<TriangleRest> tri_rest_;
   std::vector<EdgeRest> edge_rest_;
   std::vector<int> pinned_;  // per vertex: pin set index or −1
