@@ -124,6 +124,23 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
         vertex_edges_[static_cast<std::size_t>(
             fill[static_cast<std::size_t>(topo_.edges(k, e))]++)] = static_cast<int>(e);
   }
+  // The same edges as words of the worklist bitsets: one (word, bits) entry per 64-edge word the
+  // vertex has edges in, so that queueing a vertex's edges is one read-modify-write per word
+  // rather than one per edge (the edges at a vertex of a grid lie in two or three words).
+  vertex_word_start_.assign(static_cast<std::size_t>(n_) + 1, 0);
+  vertex_words_.clear();
+  for (Index i = 0; i < n_; ++i) {
+    for (const int f : edges_around(static_cast<int>(i))) {
+      const std::uint64_t bit = std::uint64_t{1} << (f & 63);
+      if (vertex_words_.size() >
+              static_cast<std::size_t>(vertex_word_start_[static_cast<std::size_t>(i)]) &&
+          vertex_words_.back().word == f >> 6)
+        vertex_words_.back().bits |= bit;
+      else
+        vertex_words_.push_back({f >> 6, bit});
+    }
+    vertex_word_start_[static_cast<std::size_t>(i) + 1] = static_cast<int>(vertex_words_.size());
+  }
 
   // Bending rest data.
   edge_rest_.resize(topo_.interior.size());
@@ -863,14 +880,17 @@ void ClothSystem::add_repulsion(const Points& x, const Points& v, double h, Eige
 }
 
 bool ClothSystem::find_block(int a, int b, BlockRef* out) const {
-  for (int c = 0; c < 3; ++c) {
-    const int col = 3 * b + c;
-    const int* begin = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col];
-    const int* end = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col + 1];
-    const int* it = std::lower_bound(begin, end, 3 * a);
-    if (it == end || *it != 3 * a) return false;
-    out->o[static_cast<std::size_t>(c)] = static_cast<int>(it - pattern_.innerIndexPtr());
-  }
+  // The pattern is made of full 3×3 blocks: the three columns of block column b have the same
+  // rows, so one search in the first gives the block's place in all three (a search per column
+  // was 10 % of the CPU of a 128×128 sheet's set-up and first step, `perf`).
+  const int* outer = pattern_.outerIndexPtr();
+  const int col = 3 * b;
+  const int* begin = pattern_.innerIndexPtr() + outer[col];
+  const int* end = pattern_.innerIndexPtr() + outer[col + 1];
+  const int* it = std::lower_bound(begin, end, 3 * a);
+  if (it == end || *it != 3 * a) return false;
+  const auto k = static_cast<int>(it - begin);
+  for (int c = 0; c < 3; ++c) out->o[static_cast<std::size_t>(c)] = outer[col + c] + k;
   return true;
 }
 
@@ -1059,9 +1079,19 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
   // "Over-relaxed strain limiting".
   const double omega = scene_.solver.strain_limit_relaxation;
   const auto queue_around = [&](int vtx, int e) {
-    for (const int f : edges_around(vtx)) {
-      auto& set = f > e ? cur : next;
-      set[static_cast<std::size_t>(f) >> 6] |= std::uint64_t{1} << (f & 63);
+    const int we = e >> 6;
+    // The bits of word we above e's: the edges after e in this sweep.
+    const std::uint64_t after = ~std::uint64_t{0} << (e & 63) << 1;
+    for (const EdgeWord& ew : words_around(vtx)) {
+      const auto w = static_cast<std::size_t>(ew.word);
+      if (ew.word > we) {
+        cur[w] |= ew.bits;
+      } else if (ew.word < we) {
+        next[w] |= ew.bits;
+      } else {
+        cur[w] |= ew.bits & after;
+        next[w] |= ew.bits & ~after;
+      }
     }
   };
   // Multilevel: Gauss–Seidel moves a length error by about one edge per sweep, so a stretch spread
@@ -1120,10 +1150,14 @@ int ClothSystem::limit_strain(Points& x, double limit, int sweeps, const std::ve
           const int e = static_cast<int>(64 * w) + bit;
           const int a = ex[2 * e], b = ex[2 * e + 1];
           const Vec3 d = x.col(b) - x.col(a);
-          const double l = d.norm();
           const double l0 = rest_lengths_(e);
           const double lmax = (1 + limit) * l0;
           const double lmin = (1 - limit) * l0;
+          // Surely inside the band, by the squared length (with a relative margin of 1e-12 over
+          // the rounding of the squares and the root): the square root is taken for the rest.
+          const double l2 = d.squaredNorm();
+          if (l2 < (1 - 1e-12) * (lmax * lmax) && l2 > (1 + 1e-12) * (lmin * lmin)) continue;
+          const double l = std::sqrt(l2);
           if (l <= lmax && l >= lmin) continue;
           double target = l > lmax ? lmax : lmin;
           if (omega != 1.0 && plain[static_cast<std::size_t>(a)] &&
@@ -1332,8 +1366,8 @@ int ClothSystem::limit_chains(Points& x, double limit, std::size_t level,
       const double into = mv.dot(nrm);
       if (into < 0) mv -= into * nrm;
       x.col(v) += mv;
-      for (const int f : edges_around(v))
-        queue[static_cast<std::size_t>(f) >> 6] |= std::uint64_t{1} << (f & 63);
+      for (const EdgeWord& ew : words_around(v))
+        queue[static_cast<std::size_t>(ew.word)] |= ew.bits;
     }
     ++count;
   }

@@ -234,6 +234,19 @@ class ClothSystem {
     const int e = vertex_edge_start_[static_cast<std::size_t>(v) + 1];
     return {vertex_edges_.data() + b, static_cast<std::size_t>(e - b)};
   }
+  /// The edges at a vertex as bits of the limiter's worklists: word `word` (edges 64 word to
+  /// 64 word + 63), the vertex's edges in it set in `bits`; ascending words.
+  struct EdgeWord {
+    int word;
+    std::uint64_t bits;
+  };
+  std::vector<int> vertex_word_start_;  // N + 1 offsets into vertex_words_
+  std::vector<EdgeWord> vertex_words_;
+  std::span<const EdgeWord> words_around(int v) const {
+    const int b = vertex_word_start_[static_cast<std::size_t>(v)];
+    const int e = vertex_word_start_[static_cast<std::size_t>(v) + 1];
+    return {vertex_words_.data() + b, static_cast<std::size_t>(e - b)};
+  }
   /// The other vertex of edge f, which has vertex v.
   int other_end(int f, int v) const {
     return topo_.edges(0, f) == v ? topo_.edges(1, f) : topo_.edges(0, f);
