@@ -96,6 +96,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                  {"landing_levels", s.landing_levels},
                  {"landing_over_band", s.landing_over_band},
                  {"landing_min_edge", s.landing_min_edge},
+                 {"late_contacts", s.late_contacts},
                  {"self_collision", s.self_collision}};
   if (s.self_collision) {
     j["solver"]["self_thickness"] = s.self_thickness;
@@ -126,6 +127,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
   long total_steps = 0, total_cg = 0;
   long total_self_pairs = 0;
   long total_crossings = 0;
+  long total_late = 0;
   double max_strain = 0, min_dist = HUGE_VAL, min_self = HUGE_VAL;
   json multigrid_from = nullptr;  // the first frame whose solves ended with the multigrid
   for (const auto& f : result.frames) {
@@ -138,6 +140,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                {"max_strain", f.max_strain},
                {"min_collider_distance", finite_or_null(f.min_collider_distance)},
                {"kinetic_energy", f.kinetic_energy},
+               {"late_contacts", f.late_contacts},
                {"seconds", f.seconds}};
     if (s.self_collision) {
       fj["self_collision_pairs"] = f.self_collision_pairs;
@@ -147,6 +150,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
     frames.push_back(std::move(fj));
     total_self_pairs += f.self_collision_pairs;
     total_crossings += f.crossings_left;
+    total_late += f.late_contacts;
     total_retries += f.retries;
     total_causes += f.retry_causes;
     min_self = std::min(min_self, f.min_self_distance);
@@ -167,6 +171,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                   {"min_collider_distance", finite_or_null(min_dist)},
                   {"multigrid_from_frame", multigrid_from},
                   {"landing_levels", result.landing_levels},
+                  {"late_contacts", total_late},
                   {"diverged", result.diverged}};
   if (s.self_collision) {
     j["summary"]["self_collision_pairs"] = total_self_pairs;

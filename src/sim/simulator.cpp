@@ -349,6 +349,7 @@ FrameStats ClothSimulator::step() {
       }
       st.self_collision_pairs += self_pairs;
       st.crossings_left += pass.crossings;
+      st.late_contacts += r.late_contacts;
       s.take(r);
       s.t = t0 + h;
       ++st.steps;

@@ -464,6 +464,23 @@ const Eigen::SparseMatrix<double>& ClothSystem::assemble_in_place(const Points& 
   return pattern_;
 }
 
+void ClothSystem::constrain_to_contact(Filter& flt, Index i, const Vec3& vi, const Vec3& nrm,
+                                       double d, double h) const {
+  // The normal velocity that lands the vertex at the thickness by the end of the step; the
+  // tangential components free.
+  const double target_vn = (scene_.solver.thickness - d) / h;
+  Mat3& si = flt.s[static_cast<std::size_t>(i)];
+  si = Mat3::Identity() - nrm * nrm.transpose();
+  // Exact for axis-aligned normals (the ground): zero the component instead of subtracting.
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(nrm(a)) == 1.0) {
+      si.setIdentity();
+      si(a, a) = 0;
+    }
+  }
+  flt.z.segment<3>(3 * i) = (target_vn - vi.dot(nrm)) * nrm;
+}
+
 Filter ClothSystem::constraints(const Points& x, const Points& v, double t, double h,
                                 const Eigen::VectorXd* normal_force, std::vector<int>* contact_of,
                                 std::vector<Vec3>* contact_normal) const {
@@ -511,20 +528,9 @@ Filter ClothSystem::constraints(const Points& x, const Points& v, double t, doub
       }
     }
     if (best >= 0) {
-      const Vec3 nrm = best_n;
-      const double vn = v.col(i).dot(nrm);
-      const double target_vn = (thick - best_d) / h;
-      flt.s[static_cast<std::size_t>(i)] = Mat3::Identity() - nrm * nrm.transpose();
-      // Exact for axis-aligned normals (the ground): zero the component instead of subtracting.
-      for (int a = 0; a < 3; ++a) {
-        if (std::abs(nrm(a)) == 1.0) {
-          flt.s[static_cast<std::size_t>(i)].setIdentity();
-          flt.s[static_cast<std::size_t>(i)](a, a) = 0;
-        }
-      }
-      flt.z.segment<3>(3 * i) = (target_vn - vn) * nrm;
+      constrain_to_contact(flt, i, v.col(i), best_n, best_d, h);
       if (contact_of) (*contact_of)[static_cast<std::size_t>(i)] = best;
-      if (contact_normal) (*contact_normal)[static_cast<std::size_t>(i)] = nrm;
+      if (contact_normal) (*contact_normal)[static_cast<std::size_t>(i)] = best_n;
     }
   }
   flt.any_constrained = false;
@@ -570,8 +576,11 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   const double vs = scene_.solver.static_friction_speed;
   enum class Rub { None, Viscous, Sliding };
   const bool carried = normal_force && normal_force->size() == n_;
-  // Which friction the solve gives vertex i (from its start velocity and last normal force).
+  std::vector<char> late;  // 1: made a contact after the first solve (below)
+  // Which friction the solve gives vertex i (from its start velocity and last normal force; none
+  // to a late contact, whose friction was not in the solve).
   const auto rub_of = [&](Index i) {
+    if (!late.empty() && late[static_cast<std::size_t>(i)]) return Rub::None;
     if (!solve_friction(i) || !carried || contact_of[static_cast<std::size_t>(i)] < 0 ||
         (*normal_force)(i) <= 0)
       return Rub::None;
@@ -630,6 +639,52 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
                  ? sgs_.solve(As, b, flt, po, guess)
                  : filtered_pcg(As, b, flt, po, guess, pre);
   out.cg_iterations = sol.report.iterations;
+  // Late contacts (solver.late_contacts): the vertices that were no contacts but that the solve
+  // carried into a collider (the end of the step's position x + h (v + Δv) inside it) become
+  // contacts, as `constraints` makes a vertex it predicts will reach the thickness — the normal
+  // velocity that lands it there from its start — and the step is solved again from the first
+  // solution, the cloth around them answering their stop. The push-out after the limiter moved
+  // them back along the normal alone, up to 2–3 cm at the 128×128 drop's landing, which left edges
+  // 20–65 % long and the step rejected for strain, or for a vertex more than 1 cm deep. A vertex
+  // in two colliders takes the deepest.
+  if (scene_.solver.late_contacts && sol.report.converged && !scene_.colliders.empty()) {
+    Filter flt_late;
+    for (Index i = 0; i < n_; ++i) {
+      if (contact_of[static_cast<std::size_t>(i)] >= 0 || pinned_[static_cast<std::size_t>(i)] >= 0)
+        continue;
+      const Vec3 end = x.col(i) + h * (v.col(i) + sol.x.segment<3>(3 * i));
+      int best = -1;
+      double deepest = 0;
+      for (std::size_t c = 0; c < scene_.colliders.size(); ++c) {
+        Vec3 nrm;
+        const double d = scene_.colliders[c].distance(end, &nrm);
+        if (d < deepest) {
+          deepest = d;
+          best = static_cast<int>(c);
+        }
+      }
+      if (best < 0) continue;
+      if (late.empty()) {
+        late.assign(static_cast<std::size_t>(n_), 0);
+        flt_late = flt;
+        flt_late.any_constrained = true;
+      }
+      Vec3 nrm;
+      const double d0 = scene_.colliders[static_cast<std::size_t>(best)].distance(x.col(i), &nrm);
+      constrain_to_contact(flt_late, i, v.col(i), nrm, d0, h);
+      contact_of[static_cast<std::size_t>(i)] = best;
+      contact_normal[static_cast<std::size_t>(i)] = nrm;
+      late[static_cast<std::size_t>(i)] = 1;
+      ++out.late_contacts;
+    }
+    if (out.late_contacts > 0) {
+      const Eigen::VectorXd first = sol.x;
+      sol = kind == PreconditionerType::SymmetricGaussSeidel
+                ? sgs_.solve(As, b, flt_late, po, &first)
+                : filtered_pcg(As, b, flt_late, po, &first, pre);
+      out.cg_iterations += sol.report.iterations;
+    }
+  }
   // Constraint impulses A Δv − b (N·s) on the constrained components: contact force and friction.
   // Only the contacts' rows are read below, so only those are formed (`contact_impulse`): a full
   // product read the whole matrix on every step, also on the steps without any contact. With

@@ -224,6 +224,14 @@ TEST(Scene, LandingSubStepKeys) {
   EXPECT_EQ(load_scene(kScenes + "drape.toml").solver.landing_levels, 0);
 }
 
+TEST(Scene, LateContactsKey) {
+  EXPECT_TRUE(parse_scene(kMinimal, "min.toml").solver.late_contacts);
+  EXPECT_FALSE(parse_scene(std::string(kMinimal) + "[solver]\nlate_contacts = false\n", "min.toml")
+                   .solver.late_contacts);
+  EXPECT_EQ(parse_error(std::string(kMinimal) + "[solver]\nlate_contacts = 1\n").where().key,
+            "solver.late_contacts");
+}
+
 TEST(Scene, StaticFrictionSpeedKey) {
   EXPECT_EQ(parse_scene(kMinimal, "min.toml").solver.static_friction_speed, 1e-3);
   EXPECT_EQ(

@@ -505,6 +505,32 @@ TEST(ClothSystem, SheetLyingStillTakesNoCgIterations) {
   }
 }
 
+// solver.late_contacts: a sheet 1 cm above the thickness over the ground, at rest, has no contact
+// at the start of the step (none is within the thickness, none moves towards it), and gravity
+// carries it g h² ≈ 1.7 cm down in a step of 1/24 s, into the ground. Made contacts after the
+// first solve, its vertices land at the thickness; without, the push-out after the step leaves
+// them on the ground's surface, inside the thickness.
+TEST(ClothSystem, LateContactsLandVerticesTheSolveCarriedIntoTheGround) {
+  for (const bool late : {true, false}) {
+    Scene s = small_sheet(6, 0.0);
+    s.colliders.push_back(Collider{});
+    s.solver.late_contacts = late;
+    const double thick = s.solver.thickness;
+    for (Index i = 0; i < s.mesh.vertex_count(); ++i) s.mesh.V(1, i) = thick + 0.01;
+    detail::ClothSystem sys(s);
+    const Points x = sys.pinned_start_positions();
+    const Points v = Points::Zero(3, x.cols());
+    const auto r = sys.step(x, v, 0.0, 1.0 / 24, nullptr);
+    ASSERT_TRUE(r.acceptable()) << r.problem;
+    EXPECT_EQ(r.late_contacts, late ? x.cols() : 0);
+    EXPECT_EQ(r.landing, late);
+    for (Index i = 0; i < x.cols(); ++i) {
+      EXPECT_NEAR(r.x(1, i), late ? thick : 0.0, 1e-9) << i;
+      EXPECT_NEAR(r.v(1, i), 0.0, 1e-9) << i;  // the velocity into the ground spent either way
+    }
+  }
+}
+
 TEST(ClothSimulator, DivergenceReportsTheFrameAndCanKeepPartialFrames) {
   Scene s = small_sheet(5, 1.0);
   s.solver.max_speed = 0.5;  // free fall exceeds this after a few frames
@@ -578,6 +604,20 @@ TEST(Sidecar, RecordsParametersAndPerFrameStatistics) {
   for (const char* key :
        {"\"self_collision_pairs\"", "\"min_self_distance\"", "\"self_thickness\""})
     EXPECT_NE(js.find(key), std::string::npos) << key;
+  // The late contacts (solver.late_contacts) per frame and in all: a sheet at rest 1 cm above the
+  // thickness has every vertex made one in its first step.
+  Scene low = small_sheet(4, 0.0);
+  low.colliders.push_back(Collider{});
+  for (Index i = 0; i < low.mesh.vertex_count(); ++i)
+    low.mesh.V(1, i) = low.solver.thickness + 0.01;
+  low.frames = 3;
+  const SimResult rl = simulate(low);
+  const auto jl = nlohmann::json::parse(sidecar_json(low, rl));
+  EXPECT_EQ(jl["solver"]["late_contacts"], true);
+  EXPECT_EQ(jl["frames"][1]["late_contacts"], 16);
+  long total = 0;
+  for (const auto& f : jl["frames"]) total += f["late_contacts"].get<long>();
+  EXPECT_EQ(jl["summary"]["late_contacts"], total);
 }
 
 // A sheet resting on a sphere keeps its contacts from step to step once it has settled. A contact

@@ -191,6 +191,14 @@ struct SolverSettings {
   /// standing wrinkles no coarser sheet has, and cost 1.5–1.8× the CPU; `scenes/drop.toml` sets
   /// 0.028 (docs/simulation.md, "Landing sub-steps").
   double landing_min_edge = 0;
+  /// Contacts found after the solve: a vertex that was no collider contact at the start of the
+  /// step (neither touching nor predicted to reach the thickness at its start velocity) but that
+  /// the solve carried into a collider is made a contact — its normal velocity prescribed to land
+  /// it at the thickness, as a predicted contact's — and the step is solved again, once, from the
+  /// first solution. Off, such a vertex was pushed out along the normal alone after the strain
+  /// limiter (up to 2–3 cm at the 128×128 drop's landing), stretching its edges; see
+  /// docs/simulation.md, "Late contacts".
+  bool late_contacts = true;
   double static_friction_speed = 1e-3;  ///< collider friction in the solve is Coulomb's μ F_n
                                         ///< above this tangential speed (m/s) and viscous below
                                         ///< it: a load under μ F_n creeps at most this fast

@@ -65,6 +65,9 @@ struct FrameStats {
   /// (solver.max_halvings) can leave one, the check redoing every other in halves. 0 with the check
   /// off or self-collision off.
   int crossings_left = 0;
+  /// Vertices made collider contacts after the first solve of a step (solver.late_contacts),
+  /// summed over the frame's steps.
+  int late_contacts = 0;
   /// The preconditioner in use at the frame's end is the multigrid (from the start, or since an
   /// "auto" run turned to it; `PreconditionerType::Auto`).
   bool multigrid = false;

@@ -37,9 +37,10 @@ struct StepOutcome {
   bool cg_converged = false;
   bool finite = true;
   bool too_fast = false;
-  bool landing = false;  // a vertex became a collider contact in this step
-  double over_band = 0;  // with landing and solver.landing_levels: the fraction of the edges
-                         // beyond material.strain_limit before the strain limiter
+  bool landing = false;   // a vertex became a collider contact in this step
+  int late_contacts = 0;  // vertices made contacts after the first solve (solver.late_contacts)
+  double over_band = 0;   // with landing and solver.landing_levels: the fraction of the edges
+                          // beyond material.strain_limit before the strain limiter
   // With solver.self_solve_friction: the vertices the self-collision pass (or its limiter
   // rounds) moved in this step, 1 each (`ClothSimulator`'s resolve_self).
   std::vector<char> self_moved;
@@ -144,6 +145,10 @@ class ClothSystem {
                      Eigen::SparseMatrix<double>& augmented) const;
   // The value offsets of block (a, b) when the pattern has it.
   bool find_block(int a, int b, BlockRef* out) const;
+  /// Makes vertex i (velocity vi, at distance d from a collider with normal nrm) a contact of flt:
+  /// the normal component of Δv prescribed to land it at solver.thickness in a step h.
+  void constrain_to_contact(Filter& flt, Index i, const Vec3& vi, const Vec3& nrm, double d,
+                            double h) const;
   // values += the 3×3 block of H at (r0, c0) (H: a fixed-size element matrix).
   template <typename Matrix>
   void add_block(const BlockRef& ref, const Matrix& H, int r0, int c0, double* values) const;
