@@ -130,11 +130,10 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
   vertex_word_start_.assign(static_cast<std::size_t>(n_) + 1, 0);
   vertex_words_.clear();
   for (Index i = 0; i < n_; ++i) {
+    const std::size_t first = vertex_words_.size();
     for (const int f : edges_around(static_cast<int>(i))) {
       const std::uint64_t bit = std::uint64_t{1} << (f & 63);
-      if (vertex_words_.size() >
-              static_cast<std::size_t>(vertex_word_start_[static_cast<std::size_t>(i)]) &&
-          vertex_words_.back().word == f >> 6)
+      if (vertex_words_.size() > first && vertex_words_.back().word == f >> 6)
         vertex_words_.back().bits |= bit;
       else
         vertex_words_.push_back({f >> 6, bit});
@@ -551,7 +550,7 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   const Eigen::SparseMatrix<double>& A = pattern_;
   std::vector<int> contact_of;
   std::vector<Vec3> contact_normal;
-  const Filter flt = constraints(x, v, t, h, normal_force, &contact_of, &contact_normal);
+  Filter flt = constraints(x, v, t, h, normal_force, &contact_of, &contact_normal);
   const auto friction_of = [&](Index i) {
     return scene_.colliders[static_cast<std::size_t>(contact_of[static_cast<std::size_t>(i)])]
         .friction;
@@ -648,7 +647,6 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
   // 20–65 % long and the step rejected for strain, or for a vertex more than 1 cm deep. A vertex
   // in two colliders takes the deepest.
   if (scene_.solver.late_contacts && sol.report.converged && !scene_.colliders.empty()) {
-    Filter flt_late;
     for (Index i = 0; i < n_; ++i) {
       if (contact_of[static_cast<std::size_t>(i)] >= 0 || pinned_[static_cast<std::size_t>(i)] >= 0)
         continue;
@@ -664,14 +662,12 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
         }
       }
       if (best < 0) continue;
-      if (late.empty()) {
-        late.assign(static_cast<std::size_t>(n_), 0);
-        flt_late = flt;
-        flt_late.any_constrained = true;
-      }
+      if (late.empty()) late.assign(static_cast<std::size_t>(n_), 0);
       Vec3 nrm;
       const double d0 = scene_.colliders[static_cast<std::size_t>(best)].distance(x.col(i), &nrm);
-      constrain_to_contact(flt_late, i, v.col(i), nrm, d0, h);
+      // The filter of the first solve is not read again (the preconditioner kept a copy of its S).
+      constrain_to_contact(flt, i, v.col(i), nrm, d0, h);
+      flt.any_constrained = true;
       contact_of[static_cast<std::size_t>(i)] = best;
       contact_normal[static_cast<std::size_t>(i)] = nrm;
       late[static_cast<std::size_t>(i)] = 1;
@@ -680,8 +676,8 @@ StepOutcome ClothSystem::step(const Points& x, const Points& v, double t, double
     if (out.late_contacts > 0) {
       const Eigen::VectorXd first = sol.x;
       sol = kind == PreconditionerType::SymmetricGaussSeidel
-                ? sgs_.solve(As, b, flt_late, po, &first)
-                : filtered_pcg(As, b, flt_late, po, &first, pre);
+                ? sgs_.solve(As, b, flt, po, &first)
+                : filtered_pcg(As, b, flt, po, &first, pre);
       out.cg_iterations += sol.report.iterations;
     }
   }
