@@ -10,7 +10,7 @@
 //                      [--self-strain-check 0|1] [--self-crossing-check 0|1]
 //                      [--self-strain-rounds N]
 //                      [--self-edge-edge 0|1] [--self-solve-friction 0|1]
-//                      [--late-contacts 0|1] [--hash]
+//                      [--late-contacts 0|1] [--carry-substeps 0|1] [--hash]
 // One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
 // retries, p99 and max edge strain over the run, min collider distance. A scene with
 // self-collision adds a line with the smallest frame-end self distance (mm) and the retries by
@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
   int self_ee = -1;          // solver.self_edge_edge override (0 / 1)
   int self_sf = -1;          // solver.self_solve_friction override (0 / 1)
   int late = -1;             // solver.late_contacts override (0 / 1)
+  int carry = -1;            // solver.carry_substeps override (0 / 1)
   bool hash = false;         // also print a hash of the positions of every frame
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -122,6 +123,8 @@ int main(int argc, char** argv) {
       self_sf = std::atoi(argv[++i]);
     else if (a == "--late-contacts" && i + 1 < argc)
       late = std::atoi(argv[++i]);
+    else if (a == "--carry-substeps" && i + 1 < argc)
+      carry = std::atoi(argv[++i]);
     else if (a == "--hash")
       hash = true;
     else {
@@ -134,7 +137,7 @@ int main(int argc, char** argv) {
           "[--strain-limit S] "
           "[--self-strain-check 0|1] [--self-crossing-check 0|1] "
           "[--self-strain-rounds N] [--self-edge-edge 0|1] [--self-solve-friction 0|1] "
-          "[--late-contacts 0|1] [--hash]\n");
+          "[--late-contacts 0|1] [--carry-substeps 0|1] [--hash]\n");
       return 2;
     }
   }
@@ -177,6 +180,7 @@ int main(int argc, char** argv) {
       if (self_ee >= 0) scene.solver.self_edge_edge = self_ee != 0;
       if (self_sf >= 0) scene.solver.self_solve_friction = self_sf != 0;
       if (late >= 0) scene.solver.late_contacts = late != 0;
+      if (carry >= 0) scene.solver.carry_substeps = carry != 0;
       sim::SimResult result;
       const std::clock_t cpu0 = std::clock();
       try {

@@ -525,6 +525,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
     so.landing_levels = static_cast<int>(sr.integer_or("landing_levels", so.landing_levels, 0, 6));
     so.landing_over_band = sr.number_or("landing_over_band", so.landing_over_band, 0, 1);
     so.late_contacts = sr.boolean_or("late_contacts", so.late_contacts);
+    so.carry_substeps = sr.boolean_or("carry_substeps", so.carry_substeps);
     so.landing_min_edge = sr.number_or("landing_min_edge", so.landing_min_edge, 0, 1e3);
     so.self_collision = sr.boolean_or("self_collision", so.self_collision);
     so.self_thickness = sr.number_or("self_thickness", so.self_thickness, 1e-5, 1);
@@ -542,7 +543,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& source,
         "preconditioner, refactor_interval, refactor_iterations, strain_limit_sweeps, "
         "strain_limit_levels, strain_limit_relaxation, limiter_held_weight, limiter_pin_ramp, "
         "landing_levels, "
-        "landing_over_band, landing_min_edge, late_contacts, "
+        "landing_over_band, landing_min_edge, late_contacts, carry_substeps, "
         "static_friction_speed, self_collision, "
         "self_thickness, self_friction, self_sweeps, self_strain_check, self_crossing_check, "
         "self_repulsion, self_strain_rounds, self_edge_edge, self_solve_friction");

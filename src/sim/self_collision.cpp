@@ -1016,7 +1016,7 @@ SelfCollider::SelfCollider(const Triangles& F, Eigen::VectorXd inverse_mass, dou
 
 SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v1, double h,
                                          const std::vector<Collider>& colliders,
-                                         SelfPairs* candidates) const {
+                                         SelfPairs* candidates, double stop_above) const {
   SelfCollisionStats st;
   CLOTHMIX_ASSERT(x0.cols() == x1.cols() && v1.cols() == x1.cols() && inv_mass_.size() == x1.cols(),
                   "sizes");
@@ -1036,10 +1036,11 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
   const SelfPairs& pairs = candidates ? *candidates : own;
   const Points* clean =
       candidates && candidates->clean.cols() == x1.cols() ? &candidates->clean : nullptr;
-  const SelfCollisionStats out = sweep(x0, x1, v1, h, colliders, pairs, sweeps_, nullptr, clean);
+  const SelfCollisionStats out =
+      sweep(x0, x1, v1, h, colliders, pairs, sweeps_, nullptr, clean, nullptr, stop_above);
   if (candidates) {
     // Converged (the last sweep corrected nothing): no pair is corrected at these positions.
-    if (out.sweeps < sweeps_ || (out.sweeps > 0 && out.corrections == 0))
+    if (!out.stopped && (out.sweeps < sweeps_ || (out.sweeps > 0 && out.corrections == 0)))
       candidates->clean = x1;
     else
       candidates->clean.resize(3, 0);
@@ -1060,7 +1061,8 @@ SelfCollisionStats SelfCollider::project(const Points& x0, Points& x1, Points& v
 SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1, double h,
                                        const std::vector<Collider>& colliders,
                                        const SelfPairs& pairs, int sweeps, std::vector<int>* moved,
-                                       const Points* clean, ProjectionMemo* memo) const {
+                                       const Points* clean, ProjectionMemo* memo,
+                                       double stop_above) const {
   SelfCollisionStats st;
   const double thick = thickness_;
   // h > 0: the pass (positions and velocities); h = 0: positions only (`project`).
@@ -1088,6 +1090,15 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
     const Vec3 n1 = n1raw / area2;
     // Barycentric coordinates of p1's projection onto the triangle's plane.
     const double s1 = (p1 - a1).dot(n1);
+    // Most candidates: a thickness or more from the plane, on the side they started on. Such a
+    // vertex is as far from the triangle in the edge region, and in the face region its gap is
+    // |s1| (the side from the start, the plane not crossed): no correction either way, nor
+    // further tests (the 1e-12 keeps the edge region's distance, not taken, clear of rounding).
+    if (std::abs(s1) >= thick * (1 - 1e-9) * (1 + 1e-12)) {
+      const Vec3 a0 = x0.col(k[0]);
+      const double s0 = (x0.col(i) - a0).dot((x0.col(k[1]) - a0).cross(x0.col(k[2]) - a0));
+      if (s0 * s1 > 0) return false;
+    }
     const Vec3 q = p1 - s1 * n1;
     Vec3 bary((b1 - q).cross(c1 - q).dot(n1) / area2, (c1 - q).cross(a1 - q).dot(n1) / area2, 0);
     bary(2) = 1 - bary(0) - bary(1);
@@ -1358,6 +1369,10 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
     ++st.sweeps;
     st.corrections += count;
     if (count == 0) break;
+    if (max_move > stop_above) {
+      st.stopped = true;
+      break;
+    }
   }
   for (char c : hit) st.pairs += c;
   for (char c : hit_ee) st.edge_pairs += c;

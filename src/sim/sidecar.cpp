@@ -97,6 +97,7 @@ std::string sidecar_json(const Scene& scene, const SimResult& result,
                  {"landing_over_band", s.landing_over_band},
                  {"landing_min_edge", s.landing_min_edge},
                  {"late_contacts", s.late_contacts},
+                 {"carry_substeps", s.carry_substeps},
                  {"self_collision", s.self_collision}};
   if (s.self_collision) {
     j["solver"]["self_thickness"] = s.self_thickness;

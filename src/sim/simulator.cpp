@@ -44,6 +44,8 @@ struct ClothSimulator::Impl {
   std::vector<char> self_clamp_left;
   int landing_held = 0;   // frames in a row kept at landing_level without a landing retry
   int landing_level = 0;  // the next frame's steps are 1 / 2^landing_level of its own
+  int carry_level = 0;    // solver.carry_substeps: the next frame's steps are at least as short
+                          // as 1 / 2^carry_level of its own
 
   explicit Impl(const Scene& s) : scene(s), system(s) {
     x = system.pinned_start_positions();
@@ -70,20 +72,32 @@ struct ClothSimulator::Impl {
   // runs before the pass, and without this one the pass's corrections (7–10 mm on the same pairs
   // every step in a pile) stretched edges the limiter had brought back into the band up to 20 %
   // (64×64 drape_self) and 13 % (40×40). See docs/simulation.md, "Self-collision".
-  SelfCollisionStats resolve_self(const Points& x_prev, detail::StepOutcome& r, double h) const {
+  // `may_stop`: the caller redoes a step rejected for a push-back over the bound whatever else the
+  // pass finds (not at the halving floor, and not a half step the halving rule may keep for its
+  // parent's push): the pass then stops after the sweep that made such a push, and the limiter
+  // rounds and checks after it are skipped. The rejected step's results are discarded either way.
+  SelfCollisionStats resolve_self(const Points& x_prev, detail::StepOutcome& r, double h,
+                                  bool may_stop) const {
     SelfCollisionStats sc;
     if (!self || !r.finite) return sc;
     const bool keep = scene.solver.self_strain_rounds > 0 || scene.solver.self_solve_friction;
     const Points x_solved = keep ? r.x : Points();
     SelfPairs candidates;
-    sc = self->resolve(x_prev, r.x, r.v, h, scene.colliders, &candidates);
+    const double limit = std::max(2 * scene.solver.self_thickness, 0.01);
+    sc =
+        self->resolve(x_prev, r.x, r.v, h, scene.colliders, &candidates,
+                      may_stop && r.acceptable() ? limit : std::numeric_limits<double>::infinity());
+    if (sc.stopped) {
+      r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
+      r.kind = detail::StepProblem::SelfCollision;
+      return sc;
+    }
     limit_after_self(x_prev, x_solved, r, h, sc, candidates);
     if (scene.solver.self_solve_friction) {
       r.self_moved.assign(static_cast<std::size_t>(r.x.cols()), 0);
       for (Index i = 0; i < r.x.cols(); ++i)
         r.self_moved[static_cast<std::size_t>(i)] = r.x.col(i) != x_solved.col(i) ? 1 : 0;
     }
-    const double limit = std::max(2 * scene.solver.self_thickness, 0.01);
     if (sc.max_correction > limit && r.acceptable()) {
       r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
       r.kind = detail::StepProblem::SelfCollision;
@@ -263,7 +277,7 @@ ClothSimulator::StepReport ClothSimulator::step_once(double h) {
   StepReport out;
   out.cg_iterations = r.cg_iterations;
   out.cg_converged = r.cg_converged;
-  s.resolve_self(s.x, r, h);
+  s.resolve_self(s.x, r, h, false);
   out.acceptable = r.acceptable();
   out.problem = r.problem;
   s.take(r);
@@ -313,6 +327,10 @@ FrameStats ClothSimulator::step() {
   // check (`resolve_self`) now has redone. The step kept must still pass the strain check after
   // the pass, and leave no edge through the cloth.
   constexpr double kSelfHalvingGain = 0.75;
+  // For solver.carry_substeps: how many steps of this frame were redone (not for a landing), and
+  // the level of the largest step it took.
+  int redone = 0;
+  int largest_taken = max_depth;
   std::function<void(double, int, double)> advance = [&](double h, int depth, double parent_push) {
     const Points x0 = s.x, v0 = s.v;
     const double t0 = s.t;
@@ -335,7 +353,9 @@ FrameStats ClothSimulator::step() {
     // A step the system already rejects is redone whatever the pass does (its result is
     // discarded): the pass runs only on a step that can be kept.
     const SelfCollisionStats pass =
-        r.acceptable() || floor_ok ? s.resolve_self(x0, r, h) : SelfCollisionStats{};
+        r.acceptable() || floor_ok
+            ? s.resolve_self(x0, r, h, depth < max_depth && !(parent_push > 0))
+            : SelfCollisionStats{};
     const bool self_rejected = r.kind == detail::StepProblem::SelfCollision;
     const bool push_kept = self_rejected && parent_push > 0 &&
                            pass.max_correction >= kSelfHalvingGain * parent_push &&
@@ -353,12 +373,14 @@ FrameStats ClothSimulator::step() {
       s.take(r);
       s.t = t0 + h;
       ++st.steps;
+      largest_taken = std::min(largest_taken, depth);
       return;
     }
     if (depth >= max_depth)
       throw SimulationDiverged(frame_index,
                                fmt::format("step size {:.3g} s below the floor: {}", h, r.problem));
     ++st.retries;
+    if (r.kind != detail::StepProblem::Landing) ++redone;
     switch (r.kind) {
       case detail::StepProblem::Unstable:
         ++st.retry_causes.unstable;
@@ -394,7 +416,8 @@ FrameStats ClothSimulator::step() {
   };
   // Sub-steps aim at absolute times so rounding never accumulates; s.t stays the time the last
   // accepted step evaluated pins and colliders at, so time() is the time of positions().
-  const int level = std::min({s.landing_level, landing_levels, max_depth});
+  const int landing_start = std::min({s.landing_level, landing_levels, max_depth});
+  const int level = std::max(landing_start, std::min(s.carry_level, max_depth));
   const int sub = steps << level;
   for (int k = 0; k < sub; ++k) {
     const double t_target = (frame_index - 1) * frame_time + (k + 1) * frame_time / sub;
@@ -403,11 +426,19 @@ FrameStats ClothSimulator::step() {
   if (landing_retried) {
     s.landing_level = std::min(landing_levels, landing_depth);
     s.landing_held = 0;
-  } else if (level > 0) {
+  } else if (landing_start > 0) {
     if (!landing_hard || ++s.landing_held >= kLandingProbe) {
-      s.landing_level = level - 1;
+      s.landing_level = landing_start - 1;
       s.landing_held = 0;
     }
+  }
+  // Sub-steps carried over (solver.carry_substeps): a frame that redid more than one step starts
+  // the next at the level of the largest step it took; any other lets the next go a level up.
+  if (s.scene.solver.carry_substeps) {
+    if (redone > 1)
+      s.carry_level = largest_taken;
+    else if (s.carry_level > 0)
+      --s.carry_level;
   }
   s.frame = frame_index;
   const FrameStats cur = current_stats();

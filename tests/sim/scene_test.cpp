@@ -232,6 +232,14 @@ TEST(Scene, LateContactsKey) {
             "solver.late_contacts");
 }
 
+TEST(Scene, CarrySubstepsKey) {
+  EXPECT_TRUE(parse_scene(kMinimal, "min.toml").solver.carry_substeps);
+  EXPECT_FALSE(parse_scene(std::string(kMinimal) + "[solver]\ncarry_substeps = false\n", "min.toml")
+                   .solver.carry_substeps);
+  EXPECT_EQ(parse_error(std::string(kMinimal) + "[solver]\ncarry_substeps = \"yes\"\n").where().key,
+            "solver.carry_substeps");
+}
+
 TEST(Scene, StaticFrictionSpeedKey) {
   EXPECT_EQ(parse_scene(kMinimal, "min.toml").solver.static_friction_speed, 1e-3);
   EXPECT_EQ(

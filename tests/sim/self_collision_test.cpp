@@ -902,6 +902,48 @@ TEST(SelfCollision, ResolveAfterAConvergedPassLooksOnlyAtMovedPairs) {
   EXPECT_EQ(c1.clean.cols(), 0);
 }
 
+// A pass told to stop above a push (`stop_above`, the simulator's bound when the step would be
+// redone for it) ends after the sweep in which a correction went beyond it, not converged; one
+// whose bound its corrections stay within runs as without one.
+TEST(SelfCollision, ResolveStopsAfterTheSweepWithAPushAboveItsBound) {
+  const CrossingSheets cs;
+  // One pass from the sheets' start with the given bound: end positions, velocities, candidates.
+  struct Pass {
+    Points x, v;
+    SelfPairs cand;
+    SelfCollisionStats st;
+  };
+  const auto pass = [&](double stop_above) {
+    Pass p{cs.ts.x + cs.h * cs.ts.v, cs.ts.v, {}, {}};
+    p.st = cs.sc.resolve(cs.ts.x, p.x, p.v, cs.h, {}, &p.cand, stop_above);
+    return p;
+  };
+  const Pass a = pass(std::numeric_limits<double>::infinity());
+  const SelfCollisionStats& full = a.st;
+  ASSERT_GT(full.sweeps, 2);
+  ASSERT_GT(full.max_correction, 0);
+  EXPECT_FALSE(full.stopped);
+  // A bound the corrections stay within: the same pass, bit for bit.
+  const Pass b = pass(full.max_correction);
+  const SelfCollisionStats& within = b.st;
+  EXPECT_FALSE(within.stopped);
+  EXPECT_EQ(within.sweeps, full.sweeps);
+  EXPECT_EQ(within.corrections, full.corrections);
+  EXPECT_TRUE(b.x == a.x);
+  EXPECT_TRUE(b.v == a.v);
+  EXPECT_TRUE(b.cand.clean == a.x);
+  // Half the largest push: stopped after the sweep that went beyond it, no clean positions.
+  const Pass c = pass(0.5 * full.max_correction);
+  const SelfCollisionStats& stopped = c.st;
+  const SelfPairs& cc = c.cand;
+  EXPECT_TRUE(stopped.stopped);
+  EXPECT_LT(stopped.sweeps, full.sweeps);
+  EXPECT_GE(stopped.sweeps, 1);
+  EXPECT_GT(stopped.max_correction, 0.5 * full.max_correction);
+  EXPECT_EQ(cc.clean.cols(), 0);
+  EXPECT_FALSE(cc.empty());
+}
+
 // The coupled limiter's projections share a memo (`ProjectionMemo`): one sweep per call, the
 // "limiter" moving some vertices between calls; each call looks only at the pairs with a vertex
 // moved since their last look, and every call ends where calls that look at all pairs end.

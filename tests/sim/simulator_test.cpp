@@ -576,6 +576,33 @@ TEST(ClothSimulator, StepIsHalvedWhenStrainExceedsTheLimit) {
   EXPECT_EQ(j["frames"][0]["retry_causes"], nlohmann::json::object());
 }
 
+// solver.carry_substeps: every whole or half step of this pinned sheet is over its strain bound,
+// so each is redone down to the floor (quarter steps), where it is kept. Without the key every
+// frame tries its whole step first (three retries a frame); with it, the frame after one that
+// redid steps starts at the quarter steps it took (no retry), and the one after that, a level up,
+// tries half steps again (two retries).
+TEST(ClothSimulator, SubStepsAreCarriedToTheNextFrame) {
+  for (const bool carry : {false, true}) {
+    Scene s = small_sheet(5, 1.0);
+    s.pins.push_back(PinSet{{0, 4}, {}});
+    s.material.strain_limit = 0;
+    s.material.max_strain = 1e-4;
+    s.solver.max_halvings = 2;
+    s.solver.carry_substeps = carry;
+    s.frames = 6;
+    const SimResult r = simulate(s);
+    for (std::size_t f = 1; f < r.frames.size(); ++f) {
+      SCOPED_TRACE(testing::Message() << "carry " << carry << ", frame " << f);
+      EXPECT_EQ(r.frames[f].steps, 4);
+      const int expected = !carry || f == 1 ? 3 : (f % 2 == 0 ? 0 : 2);
+      EXPECT_EQ(r.frames[f].retries, expected);
+      EXPECT_EQ(r.frames[f].retry_causes.strain, r.frames[f].retries);
+    }
+    const auto j = nlohmann::json::parse(sidecar_json(s, r));
+    EXPECT_EQ(j["solver"]["carry_substeps"], carry);
+  }
+}
+
 TEST(ClothSimulator, ProgressCallbackCanCancel) {
   Scene s = small_sheet(4, 1.0);
   int calls = 0;

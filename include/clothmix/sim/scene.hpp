@@ -199,6 +199,14 @@ struct SolverSettings {
   /// limiter (up to 2–3 cm at the 128×128 drop's landing), stretching its edges; see
   /// docs/simulation.md, "Late contacts".
   bool late_contacts = true;
+  /// Sub-steps carried from frame to frame: after a frame that redid more than one step (for any
+  /// cause but a landing, which has its own levels), the next frame starts with the sub-steps of
+  /// the largest step this frame took (frame time / (steps · 2^L)), not with a whole step that
+  /// would be redone again; any other frame lets the next take steps twice as long, up to its
+  /// own. A single retry (an impact) is not carried. Off, every frame tried its whole step first:
+  /// the 128×128 drape_self spent 44 % of its CPU in steps it redid (docs/simulation.md,
+  /// "Sub-steps carried over").
+  bool carry_substeps = true;
   double static_friction_speed = 1e-3;  ///< collider friction in the solve is Coulomb's μ F_n
                                         ///< above this tangential speed (m/s) and viscous below
                                         ///< it: a load under μ F_n creeps at most this fast

@@ -194,9 +194,11 @@ struct SelfCollisionStats {
   int sweeps = 0;       ///< Gauss–Seidel sweeps run (the last found nothing to correct, unless
                         ///< the sweep limit was reached)
   double max_correction = 0;  ///< largest single position correction, m
-  int crossings = 0;  ///< edges left through a triangle that were not at the start of the step
-                      ///< (`new_crossings`): set by the simulator's check after the pass and
-                      ///< its limiter, not by the SelfCollider's calls
+  bool stopped = false;  ///< the sweeps stopped after the one in which a correction went beyond
+                         ///< `resolve`'s stop_above (the step is to be redone: not converged)
+  int crossings = 0;     ///< edges left through a triangle that were not at the start of the step
+                         ///< (`new_crossings`): set by the simulator's check after the pass and
+                         ///< its limiter, not by the SelfCollider's calls
 };
 
 /// The look state of `SelfCollider::project` carried from one call to the next on the same pairs
@@ -244,9 +246,14 @@ class SelfCollider {
   /// common moment of the step); when not empty, used instead of
   /// finding them again, as further sweeps of the same pass (strain limiting between passes,
   /// simulator.cpp).
+  ///
+  /// `stop_above`: the sweeps stop at the end of the sweep in which a correction was larger (m;
+  /// `stopped`): the caller redoes a step with such a push in smaller ones, and the sweeps after
+  /// that one, which would bring the pass to its end, are not needed.
   SelfCollisionStats resolve(const Points& x0, Points& x1, Points& v1, double h,
                              const std::vector<Collider>& colliders = {},
-                             SelfPairs* candidates = nullptr) const;
+                             SelfPairs* candidates = nullptr,
+                             double stop_above = std::numeric_limits<double>::infinity()) const;
 
   /// Position-only sweeps of the pass over the given pairs (both kinds): each pair closer
   /// than `thickness` on its side (taken from x0, as in `resolve`) is moved back to `thickness`
@@ -276,7 +283,8 @@ class SelfCollider {
   SelfCollisionStats sweep(const Points& x0, Points& x1, Points& v1, double h,
                            const std::vector<Collider>& colliders, const SelfPairs& pairs,
                            int sweeps, std::vector<int>* moved, const Points* clean = nullptr,
-                           ProjectionMemo* memo = nullptr) const;
+                           ProjectionMemo* memo = nullptr,
+                           double stop_above = std::numeric_limits<double>::infinity()) const;
   Triangles F_;
   Eigen::Matrix2Xi edges_;  // empty without edge_edge
   Eigen::VectorXd inv_mass_;
