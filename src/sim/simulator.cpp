@@ -87,21 +87,19 @@ struct ClothSimulator::Impl {
     sc =
         self->resolve(x_prev, r.x, r.v, h, scene.colliders, &candidates,
                       may_stop && r.acceptable() ? limit : std::numeric_limits<double>::infinity());
-    if (sc.stopped) {
-      r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
-      r.kind = detail::StepProblem::SelfCollision;
-      return sc;
-    }
-    limit_after_self(x_prev, x_solved, r, h, sc, candidates);
-    if (scene.solver.self_solve_friction) {
-      r.self_moved.assign(static_cast<std::size_t>(r.x.cols()), 0);
-      for (Index i = 0; i < r.x.cols(); ++i)
-        r.self_moved[static_cast<std::size_t>(i)] = r.x.col(i) != x_solved.col(i) ? 1 : 0;
+    if (!sc.stopped) {
+      limit_after_self(x_prev, x_solved, r, h, sc, candidates);
+      if (scene.solver.self_solve_friction) {
+        r.self_moved.assign(static_cast<std::size_t>(r.x.cols()), 0);
+        for (Index i = 0; i < r.x.cols(); ++i)
+          r.self_moved[static_cast<std::size_t>(i)] = r.x.col(i) != x_solved.col(i) ? 1 : 0;
+      }
     }
     if (sc.max_correction > limit && r.acceptable()) {
       r.problem = fmt::format("self-collision moved a vertex back {:.3g} m", sc.max_correction);
       r.kind = detail::StepProblem::SelfCollision;
     }
+    if (sc.stopped) return sc;  // rejected above: the checks below would be thrown away
     if (sc.corrections > 0 && r.acceptable()) {
       if (const auto strain = strain_beyond_bound(r.x)) {
         r.problem = fmt::format("edge strain {:.1f}% above the limit {:.1f}% after self-collision",
