@@ -687,7 +687,70 @@ std::vector<EdgeTriangleCrossing> new_crossings(const Points& x0, const Points& 
   return out;
 }
 
-double min_self_distance(const Points& x, const Triangles& F, double radius) {
+RestLayout::RestLayout(Points rest, const Triangles& F) : rest_(std::move(rest)) {
+  const auto n = static_cast<std::size_t>(rest_.cols());
+  // The pieces: union–find over the triangles' vertices, each vertex then labelled by its root.
+  std::vector<int> up(n);
+  for (std::size_t i = 0; i < n; ++i) up[i] = static_cast<int>(i);
+  const auto root = [&](int i) {
+    while (up[static_cast<std::size_t>(i)] != i) {
+      up[static_cast<std::size_t>(i)] =
+          up[static_cast<std::size_t>(up[static_cast<std::size_t>(i)])];
+      i = up[static_cast<std::size_t>(i)];
+    }
+    return i;
+  };
+  for (Index t = 0; t < F.cols(); ++t)
+    for (int a = 1; a < 3; ++a) {
+      const int r0 = root(F(0, t)), r1 = root(F(a, t));
+      if (r0 != r1) up[static_cast<std::size_t>(std::max(r0, r1))] = std::min(r0, r1);
+    }
+  piece_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) piece_[i] = root(static_cast<int>(i));
+}
+
+RestLayout RestLayout::of(const mesh::TriMesh& mesh) {
+  if (!mesh.has_uv()) return RestLayout(mesh.V, mesh.F);
+  Points rest = Points::Zero(3, mesh.uv.cols());
+  rest.topRows<2>() = mesh.uv;
+  return RestLayout(std::move(rest), mesh.F);
+}
+
+bool RestLayout::vertex_triangle_near(int i, int k0, int k1, int k2, double radius) const {
+  if (empty() || piece_[static_cast<std::size_t>(i)] != piece_[static_cast<std::size_t>(k0)])
+    return false;
+  return point_triangle_distance(rest_.col(i), rest_.col(k0), rest_.col(k1), rest_.col(k2)) <
+         radius;
+}
+
+bool RestLayout::vertex_triangle_touching(int i, int k0, int k1, int k2, double thickness) const {
+  if (empty() || piece_[static_cast<std::size_t>(i)] != piece_[static_cast<std::size_t>(k0)])
+    return false;
+  const Vec3 p = rest_.col(i), a = rest_.col(k0), b = rest_.col(k1), c = rest_.col(k2);
+  if (point_triangle_distance(p, a, b, c) < thickness) return true;
+  // The face region as `SelfCollider::sweep` takes it: barycentric coordinates of the projection
+  // onto the plane all at least −thickness · longest edge / (2 · area).
+  const Vec3 nraw = (b - a).cross(c - a);
+  const double area2 = nraw.norm();
+  if (!(area2 > 0)) return false;
+  const Vec3 n = nraw / area2;
+  const double s = (p - a).dot(n);
+  if (!(std::abs(s) < thickness)) return false;
+  const Vec3 q = p - s * n;
+  const double u = (b - q).cross(c - q).dot(n) / area2, v = (c - q).cross(a - q).dot(n) / area2;
+  const double tol = thickness * std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()}) / area2;
+  return std::min({u, v, 1 - u - v}) >= -tol;
+}
+
+bool RestLayout::edges_near(int a0, int a1, int b0, int b1, double radius) const {
+  if (empty() || piece_[static_cast<std::size_t>(a0)] != piece_[static_cast<std::size_t>(b0)])
+    return false;
+  return segment_segment_distance(rest_.col(a0), rest_.col(a1), rest_.col(b0), rest_.col(b1)) <
+         radius;
+}
+
+double min_self_distance(const Points& x, const Triangles& F, double radius,
+                         const RestLayout* rest) {
   double best = std::numeric_limits<double>::infinity();
   if (F.cols() == 0 || !(radius > 0)) return best;
   const double cell = std::max(mean_edge_length(x, F), radius);
@@ -697,7 +760,9 @@ double min_self_distance(const Points& x, const Triangles& F, double radius) {
   for (const auto& [i, t] : candidate_pairs(x, x, F, 0.5 * radius, Vec3::Constant(cell))) {
     const double d =
         point_triangle_distance(x.col(i), x.col(F(0, t)), x.col(F(1, t)), x.col(F(2, t)));
-    if (d < radius) best = std::min(best, d);
+    if (d < radius && d < best &&
+        !(rest && rest->vertex_triangle_near(i, F(0, t), F(1, t), F(2, t), radius)))
+      best = d;
   }
   return best;
 }
@@ -759,7 +824,7 @@ std::optional<EdgeProximityPair> edge_edge_pair(const Points& x, const Points& v
 
 std::vector<ProximityPair> vertex_triangle_proximity(const Points& x, const Points& v, double h,
                                                      const ProximitySetUp& su, const Triangles& F,
-                                                     double radius) {
+                                                     double radius, const RestLayout* rest) {
   std::vector<ProximityPair> out;
   // Boxes inflated by radius / 2 each overlap exactly when they are within radius of each other.
   // The candidates (swept boxes overlapping) are found through boxes that leave the common motion
@@ -802,13 +867,16 @@ std::vector<ProximityPair> vertex_triangle_proximity(const Points& x, const Poin
     }
   }
   for (const auto& [i, t] : cand)
-    if (const auto p = vertex_triangle_pair(x, v, h, F, i, t, radius)) out.push_back(*p);
+    if (const auto p = vertex_triangle_pair(x, v, h, F, i, t, radius))
+      if (!rest || !rest->vertex_triangle_near(i, F(0, t), F(1, t), F(2, t), radius))
+        out.push_back(*p);
   return out;
 }
 
 std::vector<EdgeProximityPair> edge_edge_proximity(const Points& x, const Points& v, double h,
                                                    const ProximitySetUp& su,
-                                                   const Eigen::Matrix2Xi& E, double radius) {
+                                                   const Eigen::Matrix2Xi& E, double radius,
+                                                   const RestLayout* rest) {
   std::vector<EdgeProximityPair> out;
   // Per edge, the box of its two vertices' positions and that of their velocities: a pair whose
   // boxes are further apart than radius + h · (a bound on the relative speed) is left out before
@@ -866,7 +934,8 @@ std::vector<EdgeProximityPair> edge_edge_proximity(const Points& x, const Points
       const double speed = (ve.hi - vf.lo).cwiseAbs().cwiseMax((vf.hi - ve.lo).cwiseAbs()).norm();
       if (gap - h * speed > cut) continue;
     }
-    if (const auto p = edge_edge_pair(x, v, h, E, e, f, radius)) out.push_back(*p);
+    if (const auto p = edge_edge_pair(x, v, h, E, e, f, radius))
+      if (!rest || !rest->edges_near(E(0, e), E(1, e), E(0, f), E(1, f), radius)) out.push_back(*p);
   }
   return out;
 }
@@ -874,42 +943,47 @@ std::vector<EdgeProximityPair> edge_edge_proximity(const Points& x, const Points
 }  // namespace
 
 std::vector<ProximityPair> proximity_pairs(const Points& x, const Points& v, double h,
-                                           const Triangles& F, double radius) {
+                                           const Triangles& F, double radius,
+                                           const RestLayout* rest) {
   if (F.cols() == 0 || !(radius > 0) || !(h >= 0)) return {};
   const ProximitySetUp su = proximity_set_up(x, v, h, mean_edge_length(x, F), radius);
-  return su.ok() ? vertex_triangle_proximity(x, v, h, su, F, radius) : std::vector<ProximityPair>();
+  return su.ok() ? vertex_triangle_proximity(x, v, h, su, F, radius, rest)
+                 : std::vector<ProximityPair>();
 }
 
 std::vector<EdgeProximityPair> edge_proximity_pairs(const Points& x, const Points& v, double h,
-                                                    const Eigen::Matrix2Xi& E, double radius) {
+                                                    const Eigen::Matrix2Xi& E, double radius,
+                                                    const RestLayout* rest) {
   if (E.cols() == 0 || !(radius > 0) || !(h >= 0)) return {};
   // Cells as `proximity_pairs`, the mean edge length taken from the edge list.
   double len = 0;
   for (Index e = 0; e < E.cols(); ++e) len += (x.col(E(1, e)) - x.col(E(0, e))).norm();
   len /= static_cast<double>(E.cols());
   const ProximitySetUp su = proximity_set_up(x, v, h, len, radius);
-  return su.ok() ? edge_edge_proximity(x, v, h, su, E, radius) : std::vector<EdgeProximityPair>();
+  return su.ok() ? edge_edge_proximity(x, v, h, su, E, radius, rest)
+                 : std::vector<EdgeProximityPair>();
 }
 
 SelfProximity self_proximity(const Points& x, const Points& v, double h, const Triangles& F,
-                             const Eigen::Matrix2Xi& E, double radius) {
+                             const Eigen::Matrix2Xi& E, double radius, const RestLayout* rest) {
   SelfProximity out;
   if (F.cols() == 0 || !(radius > 0) || !(h >= 0)) return out;
   const ProximitySetUp su = proximity_set_up(x, v, h, mean_edge_length(x, F), radius);
   if (!su.ok()) return out;
-  out.vertex_triangle = vertex_triangle_proximity(x, v, h, su, F, radius);
-  if (E.cols() > 0) out.edge_edge = edge_edge_proximity(x, v, h, su, E, radius);
+  out.vertex_triangle = vertex_triangle_proximity(x, v, h, su, F, radius, rest);
+  if (E.cols() > 0) out.edge_edge = edge_edge_proximity(x, v, h, su, E, radius, rest);
   return out;
 }
 
 const SelfProximity& SelfProximityCache::find(const Points& x, const Points& v, double h,
                                               const Triangles& F, const Eigen::Matrix2Xi& E,
-                                              double radius) {
-  const bool same = h_ >= 0 && h <= h_ && radius == radius_ && F.data() == f_ &&
+                                              double radius, const RestLayout* rest) {
+  const bool same = h_ >= 0 && h <= h_ && radius == radius_ && rest == rest_ && F.data() == f_ &&
                     F.cols() == fcols_ && E.data() == e_ && E.cols() == ecols_ &&
                     x.cols() == x_.cols() && v.cols() == v_.cols() && x == x_ && v == v_;
   if (!same || !(radius > 0) || !(h >= 0)) {
-    held_ = self_proximity(x, v, h, F, E, radius);
+    held_ = self_proximity(x, v, h, F, E, radius, rest);
+    rest_ = rest;
     x_ = x;
     v_ = v;
     h_ = h;
@@ -1151,6 +1225,8 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
       nn = (p1 - (bary(0) * a1 + bary(1) * b1 + bary(2) * c1)) / d;
       gap = d;
     }
+    // Neighbours at the thickness in the rest layout: the cloth between them keeps them apart.
+    if (rest_.vertex_triangle_touching(i, k[0], k[1], k[2], thick)) return false;
     const double wi = w(i);
     double denom = wi;
     for (int a = 0; a < 3; ++a) denom += bary(a) * bary(a) * w(k[a]);
@@ -1260,6 +1336,7 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
     // The edges can only be behind each other by what they moved relative to each other.
     const Vec3 rel = (pa - ((1 - s) * a00 + s * a10)) - (pb - ((1 - t) * b00 + t * b10));
     if (gap < -(rel.norm() + thick)) return false;
+    if (rest_.edges_near(k[0], k[1], k[2], k[3], thick)) return false;
     const Vec3 nn = side * nc;
     const double wt[4] = {1 - s, s, -(1 - t), -t};
     double denom = 0;

@@ -61,6 +61,7 @@ struct ClothSimulator::Impl {
         for (int vi : p.vertices) inv(vi) = 0;
       self.emplace(s.mesh.F, std::move(inv), s.solver.self_thickness, s.solver.self_friction,
                    s.solver.self_sweeps, s.solver.self_edge_edge);
+      self->set_rest_layout(RestLayout::of(s.mesh));
       if (s.solver.self_crossing_check) self_edges = mesh::build_topology(s.mesh.F, n).edges;
     }
   }
@@ -264,7 +265,10 @@ FrameStats ClothSimulator::current_stats() const {
   st.multigrid = impl_->system.preconditioner() == PreconditionerType::Multigrid;
   if (impl_->self) {
     const double r = 4 * impl_->self->thickness();
-    st.min_self_distance = min_self_distance(impl_->x, impl_->scene.mesh.F, r);
+    // Neighbours at r in the rest layout left out: at 64×64 the drape's sheet has a vertex 18 mm
+    // from four triangles of its second ring, which it is at rest (`RestLayout`).
+    st.min_self_distance =
+        min_self_distance(impl_->x, impl_->scene.mesh.F, r, &impl_->self->rest_layout());
   }
   return st;
 }

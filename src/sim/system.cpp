@@ -52,6 +52,7 @@ ClothSystem::ClothSystem(const Scene& scene) : scene_(scene) {
                     n_ >= kAutoMultigridFromVertices &&
                     kind_ == PreconditionerType::SymmetricGaussSeidel;
   topo_ = mesh::build_topology(m.F, n_);
+  if (scene_.solver.self_collision) rest_layout_ = RestLayout::of(m);
   // The assembly visits each bending edge right after the later of its two triangles
   // (`assemble_into_pattern`): the edges in that order.
   std::stable_sort(topo_.interior.begin(), topo_.interior.end(),
@@ -843,9 +844,13 @@ void ClothSystem::add_repulsion(const Points& x, const Points& v, double h, Eige
   // 1 / Σ w_a² / m_a with the closest points' weights w = (1 − s, s, −(1 − t), −t).
   const Eigen::Matrix2Xi no_edges;
   // A retry starts from the same x and v with a shorter step: the held pairs are filtered
-  // (`SelfProximityCache`, the same pairs as a new search).
+  // (`SelfProximityCache`, the same pairs as a new search). Pairs within the radius of each other
+  // in the rest layout are neighbours, not contacts (`RestLayout`): on the 128×128 drape_self
+  // sheet every vertex is 8.9 mm from four triangles of its second ring, and those 65 000 springs
+  // were taken on every step (their forces cancel inside a flat sheet, all but at its border).
   const SelfProximity& found = proximity_cache_.find(
-      x, v, h, scene_.mesh.F, scene_.solver.self_edge_edge ? topo_.edges : no_edges, radius);
+      x, v, h, scene_.mesh.F, scene_.solver.self_edge_edge ? topo_.edges : no_edges, radius,
+      &rest_layout_);
   const auto& pairs = found.vertex_triangle;
   const auto& edge_pairs = found.edge_edge;
   if (pairs.empty() && edge_pairs.empty()) return;

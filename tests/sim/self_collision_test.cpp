@@ -1244,5 +1244,138 @@ TEST(SelfCollision, DrapeOntoItselfKeepsEdgeStrainBelowTenPercent) {
   EXPECT_LT(max_edge_strain(s, r), 0.10);
 }
 
+// A flat sheet of (n − 1)² squares of side `edge` in y = 0 (uv as laid out).
+mesh::TriMesh flat_sheet(int n, double edge) {
+  mesh::GridOptions g;
+  g.nx = g.ny = n;
+  g.width = g.height = edge * (n - 1);
+  return mesh::make_grid(g);
+}
+
+// On a fine sheet a vertex is closer to triangles of its second ring than the searches' radii
+// (edges 12.5 mm: 8.8 mm, inside the repulsion's 1 cm). The rest layout tells those neighbours
+// from contacts: with it, the flat sheet has no pair; folded over, the pairs are exactly those of
+// the search without it whose rest distance is at least the radius; a second piece over the first
+// keeps its pairs even where the two have the same (u, v).
+TEST(SelfCollision, RestLayoutTellsNeighboursFromContacts) {
+  const double edge = 0.0125, radius = 0.01, h = 1.0 / 24;
+  const mesh::TriMesh m = flat_sheet(9, edge);
+  const RestLayout rest = RestLayout::of(m);
+  const Points v0 = Points::Zero(3, m.vertex_count());
+  const auto topo = mesh::build_topology(m.F, m.vertex_count());
+  // Flat, at rest: neighbours only.
+  EXPECT_FALSE(proximity_pairs(m.V, v0, h, m.F, radius).empty());
+  EXPECT_NEAR(min_self_distance(m.V, m.F, radius), edge / std::sqrt(2.0), 1e-12);
+  EXPECT_TRUE(proximity_pairs(m.V, v0, h, m.F, radius, &rest).empty());
+  EXPECT_TRUE(edge_proximity_pairs(m.V, v0, h, topo.edges, radius, &rest).empty());
+  EXPECT_EQ(min_self_distance(m.V, m.F, radius, &rest), std::numeric_limits<double>::infinity());
+
+  // Folded in two about u = 0.05 (column 4), the upper half 6 mm over the lower one.
+  Points x = m.V;
+  const double fold = 4 * edge, lift = 0.006;
+  for (Index i = 0; i < x.cols(); ++i)
+    if (m.uv(0, i) > fold + 1e-9) x.col(i) = Vec3(2 * fold - m.uv(0, i), lift, m.uv(1, i));
+  const std::vector<ProximityPair> all = proximity_pairs(x, v0, h, m.F, radius);
+  const std::vector<ProximityPair> kept = proximity_pairs(x, v0, h, m.F, radius, &rest);
+  std::vector<ProximityPair> want;
+  for (const ProximityPair& p : all) {
+    const double d0 =
+        point_triangle_distance(m.V.col(p.vertex), m.V.col(m.F(0, p.triangle)),
+                                m.V.col(m.F(1, p.triangle)), m.V.col(m.F(2, p.triangle)));
+    if (d0 >= radius) want.push_back(p);
+  }
+  EXPECT_GT(want.size(), 50u);         // the layers over each other
+  EXPECT_LT(want.size(), all.size());  // and neighbours left out
+  expect_same_pairs(kept, want);
+  const auto all_ee = edge_proximity_pairs(x, v0, h, topo.edges, radius);
+  std::vector<EdgeProximityPair> want_ee;
+  for (const EdgeProximityPair& p : all_ee)
+    if (segment_segment_distance(m.V.col(topo.edges(0, p.edge_a)), m.V.col(topo.edges(1, p.edge_a)),
+                                 m.V.col(topo.edges(0, p.edge_b)),
+                                 m.V.col(topo.edges(1, p.edge_b))) >= radius)
+      want_ee.push_back(p);
+  EXPECT_FALSE(want_ee.empty());
+  expect_same_pairs(edge_proximity_pairs(x, v0, h, topo.edges, radius, &rest), want_ee);
+  // The smallest distance over the pairs apart at rest (by brute force): the layers near the fold.
+  double closest = std::numeric_limits<double>::infinity();
+  for (Index i = 0; i < x.cols(); ++i)
+    for (Index t = 0; t < m.F.cols(); ++t) {
+      const int k0 = m.F(0, t), k1 = m.F(1, t), k2 = m.F(2, t);
+      if (k0 == i || k1 == i || k2 == i ||
+          point_triangle_distance(m.V.col(i), m.V.col(k0), m.V.col(k1), m.V.col(k2)) < radius)
+        continue;
+      const double d = point_triangle_distance(x.col(i), x.col(k0), x.col(k1), x.col(k2));
+      if (d < radius) closest = std::min(closest, d);
+    }
+  EXPECT_LE(closest, lift);
+  EXPECT_EQ(min_self_distance(x, m.F, radius, &rest), closest);
+
+  // Two pieces with the same (u, v), the second 6 mm over the first: contacts all the same.
+  mesh::TriMesh two;
+  const Index n = m.vertex_count();
+  two.V.resize(3, 2 * n);
+  two.V << m.V, m.V.colwise() + Vec3(0, lift, 0);
+  two.uv.resize(2, 2 * n);
+  two.uv << m.uv, m.uv;
+  two.F.resize(3, 2 * m.F.cols());
+  two.F << m.F, m.F.array() + static_cast<int>(n);
+  const RestLayout rest2 = RestLayout::of(two);
+  const Points v2 = Points::Zero(3, 2 * n);
+  const auto across = proximity_pairs(two.V, v2, h, two.F, radius, &rest2);
+  EXPECT_TRUE(std::any_of(across.begin(), across.end(), [&](const ProximityPair& p) {
+    return (p.vertex < n) != (two.F(0, p.triangle) < n);
+  }));
+  EXPECT_TRUE(std::all_of(across.begin(), across.end(), [&](const ProximityPair& p) {
+    return (p.vertex < n) != (two.F(0, p.triangle) < n);  // and no neighbours within a piece
+  }));
+  EXPECT_NEAR(min_self_distance(two.V, two.F, radius, &rest2), lift, 1e-12);
+}
+
+// Edges 4 mm, thickness 5 mm: a vertex is 2.8 mm from triangles of its second ring. Without the
+// rest layout the pass takes them for layers and throws the flat sheet out of its plane; with it
+// there is nothing to correct.
+TEST(SelfCollision, PassLeavesRestNeighboursAlone) {
+  const mesh::TriMesh m = flat_sheet(8, 0.004);
+  const Eigen::VectorXd inv = Eigen::VectorXd::Ones(m.vertex_count());
+  SelfCollider sc(m.F, inv, /*thickness=*/0.005, /*friction=*/0.3, /*sweeps=*/4);
+  Points x1 = m.V, v1 = Points::Zero(3, m.vertex_count());
+  EXPECT_GT(sc.resolve(m.V, x1, v1, 1.0 / 24).pairs, 0);
+  EXPECT_GT((x1 - m.V).cwiseAbs().maxCoeff(), 1e-3);
+  sc.set_rest_layout(RestLayout::of(m));
+  x1 = m.V;
+  v1.setZero();
+  const SelfCollisionStats st = sc.resolve(m.V, x1, v1, 1.0 / 24);
+  EXPECT_EQ(st.pairs, 0);
+  EXPECT_EQ(x1, m.V);
+  Points xp = m.V, vp = v1;
+  SelfPairs all;
+  sc.resolve(m.V, xp, vp, 1.0 / 24, {}, &all);
+  ASSERT_FALSE(all.empty());  // the candidates are there; none is corrected
+  EXPECT_EQ(sc.project(m.V, xp, vp, {}, all, 4).pairs, 0);
+  EXPECT_EQ(xp, m.V);
+}
+
+// The same fine sheet (25 × 25 squares of 4 mm) falling 1 cm flat onto the ground with
+// self-collision on: it lands and lies flat, no pair is corrected and the frames report no
+// self-contact.
+TEST(SelfCollision, FineSheetOnTheGroundHasNoSelfContact) {
+  Scene s;
+  s.name = "fine";
+  s.mesh = flat_sheet(26, 0.004);
+  for (Index i = 0; i < s.mesh.vertex_count(); ++i) s.mesh.V(1, i) = 0.01;
+  s.colliders.push_back(Collider{});
+  s.frames = 12;
+  s.solver.self_collision = true;
+  s.solver.self_thickness = 0.005;
+  const SimResult r = simulate(s);
+  ASSERT_EQ(r.motion.X.cols(), s.frames);
+  EXPECT_EQ(corrected_pairs(r), 0);
+  for (const auto& f : r.frames)
+    EXPECT_EQ(f.min_self_distance, std::numeric_limits<double>::infinity());
+  const Points last = frame_points(r.motion.X, s.frames - 1);
+  EXPECT_LT(last.row(1).maxCoeff() - last.row(1).minCoeff(), 1e-3);  // flat
+  EXPECT_LT(max_edge_strain(s, r), 0.01);
+}
+
 }  // namespace
 }  // namespace clothmix::sim

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "clothmix/core/types.hpp"
+#include "clothmix/mesh/tri_mesh.hpp"
 #include "clothmix/sim/energies.hpp"
 #include "clothmix/sim/scene.hpp"
 
@@ -38,10 +39,45 @@ double segment_segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, 
 /// vertex, which the vertex–triangle pairs of the triangles at the other edge already cover.
 inline bool interior_edge_contact(double s, double t) { return s > 0 && s < 1 && t > 0 && t < 1; }
 
+/// The cloth's rest layout, which tells a contact from a neighbour: a vertex and a triangle, or two
+/// edges, of one connected piece that are closer than a radius to each other at rest are held at
+/// that distance by the cloth between them, so at that radius they are neighbours, not a contact.
+/// On a fine mesh a vertex's second ring comes inside the self-collision's radii: on the 1.6 m
+/// sheet at 128×128 (edges 12.6 mm) a vertex is 8.9 mm from four triangles that do not contain
+/// it, inside the repulsion's 2 · self_thickness = 1 cm, and at 64×64 18 mm from them, inside the
+/// frames' 4 · self_thickness statistic (docs/simulation.md, "Self-collision").
+class RestLayout {
+ public:
+  /// No layout: every pair is a contact.
+  RestLayout() = default;
+  /// rest: 3 × N rest positions (the mesh's (u, v) in metres at z = 0 when it has them, its
+  /// initial pose otherwise); F: 3 × T triangles over them (the pieces: vertices joined by
+  /// triangles).
+  RestLayout(Points rest, const Triangles& F);
+  /// The rest layout of a mesh: its (u, v) when it has them, else its vertices V.
+  static RestLayout of(const mesh::TriMesh& mesh);
+  bool empty() const { return rest_.cols() == 0; }
+  /// Vertex i and the triangle (k0, k1, k2) are of one piece and closer than `radius` at rest.
+  bool vertex_triangle_near(int i, int k0, int k1, int k2, double radius) const;
+  /// Vertex i and the triangle (k0, k1, k2) are of one piece and the pass (`SelfCollider`) would
+  /// correct them at rest with this thickness: the vertex closer than it to the triangle, or
+  /// within it of the triangle's plane in its face region (the triangle grown a thickness beyond
+  /// each edge, whose corners reach further: on a grid of 4 mm squares, 13 mm for a 5 mm
+  /// thickness).
+  bool vertex_triangle_touching(int i, int k0, int k1, int k2, double thickness) const;
+  /// The edges a0–a1 and b0–b1 are of one piece and closer than `radius` at rest.
+  bool edges_near(int a0, int a1, int b0, int b1, double radius) const;
+
+ private:
+  Points rest_;
+  std::vector<int> piece_;  // per vertex: its connected piece
+};
+
 /// Smallest distance from any vertex of x (3 × N) to a triangle of F (3 × T) that does not contain
-/// it, over the pairs closer than `radius` (m); +inf when no pair is that close. O(N + T) with a
-/// spatial hash.
-double min_self_distance(const Points& x, const Triangles& F, double radius);
+/// it, over the pairs closer than `radius` (m) that are no neighbours at that radius in `rest`
+/// (when given); +inf when no pair is that close. O(N + T) with a spatial hash.
+double min_self_distance(const Points& x, const Triangles& F, double radius,
+                         const RestLayout* rest = nullptr);
 
 /// Smallest distance between two edges of F (3 × T) without a common vertex whose closest points
 /// are inside both (`interior_edge_contact`), over the pairs closer than `radius` (m); +inf when no
@@ -86,8 +122,10 @@ struct ProximityPair {
 /// approaching so that they would come within it during a step h at velocities v: the same
 /// spatial hash and candidates as the self-collision pass, over the boxes from x to x + h v.
 /// Pairs at distance zero (no normal) are left out.
+/// With `rest`, pairs that are neighbours at `radius` in the rest layout are left out.
 std::vector<ProximityPair> proximity_pairs(const Points& x, const Points& v, double h,
-                                           const Triangles& F, double radius);
+                                           const Triangles& F, double radius,
+                                           const RestLayout* rest = nullptr);
 
 /// Two edges without a common vertex near each other at the start of a step, their closest points
 /// inside both (repulsion in the implicit solve, docs/simulation.md "Self-collision").
@@ -103,7 +141,8 @@ struct EdgeProximityPair {
 /// their closest points inside both edges: the same spatial hash as `proximity_pairs`, over the
 /// edges' boxes from x to x + h v. Pairs at distance zero (no normal) are left out.
 std::vector<EdgeProximityPair> edge_proximity_pairs(const Points& x, const Points& v, double h,
-                                                    const Eigen::Matrix2Xi& edges, double radius);
+                                                    const Eigen::Matrix2Xi& edges, double radius,
+                                                    const RestLayout* rest = nullptr);
 
 /// Both kinds of pair at once, as `proximity_pairs` and (with a non-empty edge list E)
 /// `edge_proximity_pairs` give them, from one set-up: x + h v and the hash's cells are computed
@@ -113,7 +152,8 @@ struct SelfProximity {
   std::vector<EdgeProximityPair> edge_edge;
 };
 SelfProximity self_proximity(const Points& x, const Points& v, double h, const Triangles& F,
-                             const Eigen::Matrix2Xi& E, double radius);
+                             const Eigen::Matrix2Xi& E, double radius,
+                             const RestLayout* rest = nullptr);
 
 /// `self_proximity` with a memory of its last answer. The retry of a rejected step starts from the
 /// same positions and velocities with half the step, and the pairs for a step h' ≤ h are those
@@ -122,11 +162,12 @@ SelfProximity self_proximity(const Points& x, const Points& v, double h, const T
 /// at the same x, v (bit for bit), F, E and radius with a step no longer than the one it holds, it
 /// tests the pairs it holds again with the new step instead of searching; otherwise it searches
 /// and holds that answer. The same pairs in the same order as `self_proximity` either way. F and
-/// E are recognised by their storage: they must not change in place between calls.
+/// E (and `rest`) are recognised by their storage: they must not change in place between calls.
 class SelfProximityCache {
  public:
   const SelfProximity& find(const Points& x, const Points& v, double h, const Triangles& F,
-                            const Eigen::Matrix2Xi& E, double radius);
+                            const Eigen::Matrix2Xi& E, double radius,
+                            const RestLayout* rest = nullptr);
   /// Calls answered from the held pairs (for tests and counters).
   int reused() const { return reused_; }
 
@@ -136,6 +177,7 @@ class SelfProximityCache {
   double radius_ = 0;
   const int* f_ = nullptr;
   const int* e_ = nullptr;
+  const RestLayout* rest_ = nullptr;
   Index fcols_ = -1, ecols_ = -1;
   SelfProximity held_, out_;
   int reused_ = 0;
@@ -223,6 +265,10 @@ class SelfCollider {
   /// closest points are inside both are kept `thickness` apart as well (their mesh edges from F).
   SelfCollider(const Triangles& F, Eigen::VectorXd inverse_mass, double thickness, double friction,
                int sweeps, bool edge_edge = true);
+  /// Pairs that the pass would correct in the rest pose of `rest` (`RestLayout`:
+  /// `vertex_triangle_touching`, `edges_near` at the thickness) are neighbours, never corrected.
+  void set_rest_layout(RestLayout rest) { rest_ = std::move(rest); }
+  const RestLayout& rest_layout() const { return rest_; }
 
   /// Resolves the step from x0 (3 × N, start of the step, assumed separated) to x1 with end
   /// velocities v1 (both 3 × N, modified in place), step h (s). A vertex whose projection falls
@@ -288,6 +334,7 @@ class SelfCollider {
   Triangles F_;
   Eigen::Matrix2Xi edges_;  // empty without edge_edge
   Eigen::VectorXd inv_mass_;
+  RestLayout rest_;
   double thickness_;
   double friction_;
   int sweeps_;

@@ -258,6 +258,7 @@ class ClothSystem {
   }
   // The repulsion's last pairs: a retry (same x and v, a shorter step) filters them.
   mutable SelfProximityCache proximity_cache_;
+  RestLayout rest_layout_;  // with solver.self_collision: the repulsion's neighbours (`RestLayout`)
   mutable std::vector<std::uint64_t> limiter_now_, limiter_next_;  // limiter worklists (bitsets)
   mutable std::vector<int> limiter_moved_;  // vertices the coupled projection moved in a sweep
   mutable std::vector<double> limiter_inv_mass_;  // the limiter's weights
