@@ -431,6 +431,21 @@ Vec3 axis_cells(const Points& x0, const Points& x1, double floor, double pad) {
   return cell;
 }
 
+// Barycentric coordinates of q, a point in the plane of the triangle (a, b, c) of unit normal n,
+// area2 = |(b − a) × (c − a)|.
+Vec3 plane_barycentric(const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n,
+                       double area2) {
+  Vec3 w((b - q).cross(c - q).dot(n) / area2, (c - q).cross(a - q).dot(n) / area2, 0);
+  w(2) = 1 - w(0) - w(1);
+  return w;
+}
+
+// The pass's face-region tolerance for the triangle (a, b, c), area2 = |(b − a) × (c − a)|: a
+// thickness beyond each edge in barycentric units (via the heights), thick · longest edge / area2.
+double face_tolerance(const Vec3& a, const Vec3& b, const Vec3& c, double thick, double area2) {
+  return thick * std::max({(b - a).norm(), (c - b).norm(), (a - c).norm(), 1e-300}) / area2;
+}
+
 // How far beyond a triangle's box the pass's face region reaches (`SelfCollider::sweep`): a
 // vertex is in it when its projection's barycentric coordinates are all at least
 // −tol = −thickness · longest edge / (2 · area), a triangle similar to this one, scaled about the
@@ -442,10 +457,9 @@ double face_reach(const Points& x0, const Points& x1, const Triangles& F, Index 
   for (const Points* x : {&x0, &x1}) {
     const Vec3 a = x->col(F(0, t)), b = x->col(F(1, t)), c = x->col(F(2, t));
     const double area2 = (b - a).cross(c - a).norm();
-    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
     const Vec3 g = (a + b + c) / 3;
     const double r = std::max({(a - g).norm(), (b - g).norm(), (c - g).norm()});
-    const double tol = thick * longest / area2;
+    const double tol = face_tolerance(a, b, c, thick, area2);
     reach = std::max(reach, 3 * tol * r);
   }
   return std::isfinite(reach) ? reach : std::numeric_limits<double>::infinity();
@@ -728,18 +742,15 @@ bool RestLayout::vertex_triangle_touching(int i, int k0, int k1, int k2, double 
     return false;
   const Vec3 p = rest_.col(i), a = rest_.col(k0), b = rest_.col(k1), c = rest_.col(k2);
   if (point_triangle_distance(p, a, b, c) < thickness) return true;
-  // The face region as `SelfCollider::sweep` takes it: barycentric coordinates of the projection
-  // onto the plane all at least −thickness · longest edge / (2 · area).
+  // The face region as `SelfCollider::sweep` takes it (`plane_barycentric`, `face_tolerance`).
   const Vec3 nraw = (b - a).cross(c - a);
   const double area2 = nraw.norm();
   if (!(area2 > 0)) return false;
   const Vec3 n = nraw / area2;
   const double s = (p - a).dot(n);
   if (!(std::abs(s) < thickness)) return false;
-  const Vec3 q = p - s * n;
-  const double u = (b - q).cross(c - q).dot(n) / area2, v = (c - q).cross(a - q).dot(n) / area2;
-  const double tol = thickness * std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()}) / area2;
-  return std::min({u, v, 1 - u - v}) >= -tol;
+  return plane_barycentric(p - s * n, a, b, c, n, area2).minCoeff() >=
+         -face_tolerance(a, b, c, thickness, area2);
 }
 
 bool RestLayout::edges_near(int a0, int a1, int b0, int b1, double radius) const {
@@ -1174,11 +1185,8 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
       if (s0 * s1 > 0) return false;
     }
     const Vec3 q = p1 - s1 * n1;
-    Vec3 bary((b1 - q).cross(c1 - q).dot(n1) / area2, (c1 - q).cross(a1 - q).dot(n1) / area2, 0);
-    bary(2) = 1 - bary(0) - bary(1);
-    // Tolerance: a thickness beyond the edges (in barycentric units, via the heights).
-    const double longest = std::max({(b1 - a1).norm(), (c1 - b1).norm(), (a1 - c1).norm(), 1e-300});
-    const double tol = thick * longest / area2;
+    Vec3 bary = plane_barycentric(q, a1, b1, c1, n1, area2);
+    const double tol = face_tolerance(a1, b1, c1, thick, area2);
     Vec3 nn;
     double gap;
     if (bary.minCoeff() >= -tol) {
@@ -1198,15 +1206,10 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
       double side = s1 >= 0 ? 1.0 : -1.0;
       if ((s0 >= 0) != (s1 >= 0)) {
         const Vec3 q0 = p0 - s0 * n0;
-        const Vec3 bary0((b0 - q0).cross(c0 - q0).dot(n0) / area0,
-                         (c0 - q0).cross(a0 - q0).dot(n0) / area0,
-                         1 - (b0 - q0).cross(c0 - q0).dot(n0) / area0 -
-                             (c0 - q0).cross(a0 - q0).dot(n0) / area0);
+        const Vec3 bary0 = plane_barycentric(q0, a0, b0, c0, n0, area0);
         const double tau = s0 / (s0 - s1);
         const Vec3 bx = bary0 + tau * (bary - bary0);
-        const double longest0 =
-            std::max({(b0 - a0).norm(), (c0 - b0).norm(), (a0 - c0).norm(), 1e-300});
-        const double tol0 = thick * longest0 / area0;
+        const double tol0 = face_tolerance(a0, b0, c0, thick, area0);
         if (bx.minCoeff() >= -std::max(tol, tol0)) side = s0 >= 0 ? 1.0 : -1.0;
       }
       gap = side * s1;
