@@ -11,12 +11,15 @@
 //                      [--self-strain-rounds N]
 //                      [--self-edge-edge 0|1] [--self-solve-friction 0|1]
 //                      [--late-contacts 0|1] [--carry-substeps 0|1] [--hash]
-// One thread. Columns: scene, resolution, vertices, ms/frame, steps/frame, CG its/frame,
-// retries, p99 and max edge strain over the run, min collider distance. A scene with
-// self-collision adds a line with the smallest frame-end self distance (mm) and the retries by
-// cause, and a line with the smallest frame-end distance between two edges without a common vertex
-// whose closest points are inside both (mm; computed after the timing). `--hash` adds a line per
-// run with an FNV-1a hash of every frame's positions (bit-for-bit A/B of two builds).
+//                      [--allocator-defaults]
+// One thread. The allocator keeps freed memory, as in the CLI (clothmix/core/memory.hpp);
+// `--allocator-defaults` leaves it as the C library sets it. Columns: scene, resolution, vertices,
+// ms/frame, steps/frame, CG its/frame, retries, p99 and max edge strain over the run, min collider
+// distance. A scene with self-collision adds a line with the smallest frame-end self distance (mm)
+// and the retries by cause, and a line with the smallest frame-end distance between two edges
+// without a common vertex whose closest points are inside both (mm; computed after the timing).
+// `--hash` adds a line per run with an FNV-1a hash of every frame's positions (bit-for-bit A/B of
+// two builds).
 #include <fmt/format.h>
 
 #include <chrono>
@@ -27,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "clothmix/core/memory.hpp"
 #include "clothmix/mesh/measures.hpp"
 #include "clothmix/mesh/topology.hpp"
 #include "clothmix/sim/scene.hpp"
@@ -53,26 +57,27 @@ int main(int argc, char** argv) {
   std::string material;
   long long seed = -1;  // scene seed override (the wind's gusts)
   bool csv = false;
-  std::string pre;           // preconditioner override: jacobi, ichol, cholesky, multigrid
-  int refactor = -1;         // solver.refactor_interval override
-  int refactor_its = -1;     // solver.refactor_iterations override
-  double tol = 0;            // solver.cg_tolerance override
-  int sweeps = -1;           // solver.strain_limit_sweeps override
-  int levels = -1;           // solver.strain_limit_levels override
-  double relax = -1;         // solver.strain_limit_relaxation override
-  double held = -1;          // solver.limiter_held_weight override
-  int pin_ramp = -1;         // solver.limiter_pin_ramp override
-  int landing = -1;          // solver.landing_levels override
-  double landing_edge = -1;  // solver.landing_min_edge override (m)
-  double limit = -1;         // material.strain_limit override (a fraction: 0.008 = 0.8 %)
-  int self_rounds = -1;      // solver.self_strain_rounds override
-  int self_check = -1;       // solver.self_strain_check override (0 / 1)
-  int cross_check = -1;      // solver.self_crossing_check override (0 / 1)
-  int self_ee = -1;          // solver.self_edge_edge override (0 / 1)
-  int self_sf = -1;          // solver.self_solve_friction override (0 / 1)
-  int late = -1;             // solver.late_contacts override (0 / 1)
-  int carry = -1;            // solver.carry_substeps override (0 / 1)
-  bool hash = false;         // also print a hash of the positions of every frame
+  std::string pre;                  // preconditioner override: jacobi, ichol, cholesky, multigrid
+  int refactor = -1;                // solver.refactor_interval override
+  int refactor_its = -1;            // solver.refactor_iterations override
+  double tol = 0;                   // solver.cg_tolerance override
+  int sweeps = -1;                  // solver.strain_limit_sweeps override
+  int levels = -1;                  // solver.strain_limit_levels override
+  double relax = -1;                // solver.strain_limit_relaxation override
+  double held = -1;                 // solver.limiter_held_weight override
+  int pin_ramp = -1;                // solver.limiter_pin_ramp override
+  int landing = -1;                 // solver.landing_levels override
+  double landing_edge = -1;         // solver.landing_min_edge override (m)
+  double limit = -1;                // material.strain_limit override (a fraction: 0.008 = 0.8 %)
+  int self_rounds = -1;             // solver.self_strain_rounds override
+  int self_check = -1;              // solver.self_strain_check override (0 / 1)
+  int cross_check = -1;             // solver.self_crossing_check override (0 / 1)
+  int self_ee = -1;                 // solver.self_edge_edge override (0 / 1)
+  int self_sf = -1;                 // solver.self_solve_friction override (0 / 1)
+  int late = -1;                    // solver.late_contacts override (0 / 1)
+  int carry = -1;                   // solver.carry_substeps override (0 / 1)
+  bool hash = false;                // also print a hash of the positions of every frame
+  bool allocator_defaults = false;  // leave the allocator as the C library sets it
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -127,6 +132,8 @@ int main(int argc, char** argv) {
       carry = std::atoi(argv[++i]);
     else if (a == "--hash")
       hash = true;
+    else if (a == "--allocator-defaults")
+      allocator_defaults = true;
     else {
       fmt::print(
           stderr,
@@ -137,10 +144,12 @@ int main(int argc, char** argv) {
           "[--strain-limit S] "
           "[--self-strain-check 0|1] [--self-crossing-check 0|1] "
           "[--self-strain-rounds N] [--self-edge-edge 0|1] [--self-solve-friction 0|1] "
-          "[--late-contacts 0|1] [--carry-substeps 0|1] [--hash]\n");
+          "[--late-contacts 0|1] [--carry-substeps 0|1] [--hash] [--allocator-defaults]\n");
       return 2;
     }
   }
+  // As the CLI runs its simulations (clothmix::keep_freed_memory).
+  if (!allocator_defaults) keep_freed_memory();
   if (csv)
     fmt::print(
         "scene,resolution,vertices,ms_per_frame,steps_per_frame,cg_per_frame,retries,"

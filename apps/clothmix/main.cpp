@@ -2,11 +2,14 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_support.hpp"
+#include "clothmix/core/memory.hpp"
 #include "clothmix/version.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
   using namespace clothmix::cli;
+  // A simulation's steps allocate and free the same large temporaries (clothmix/core/memory.hpp).
+  clothmix::keep_freed_memory();
   CLI::App app{"clothmix — directable cloth: simulate, decompose (FastICA) and mix motions"};
   app.set_version_flag("--version", std::string("clothmix ") + clothmix::kVersion);
   app.require_subcommand(1);

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <utility>
 
@@ -265,6 +267,13 @@ double mean_edge_length(const Points& x, const Triangles& F) {
   return F.cols() > 0 ? sum / (3.0 * static_cast<double>(F.cols())) : 0.0;
 }
 
+// The mean length of the edges E (2 × K) at x; 0 without edges.
+double mean_edge_length_of_edges(const Points& x, const Eigen::Matrix2Xi& E) {
+  double len = 0;
+  for (Index e = 0; e < E.cols(); ++e) len += (x.col(E(1, e)) - x.col(E(0, e))).norm();
+  return E.cols() > 0 ? len / static_cast<double>(E.cols()) : 0.0;
+}
+
 // The box of each column of S (a triangle or an edge: its vertices' indices) over its vertices at
 // x0 and x1, inflated by `margin`.
 template <typename Simplices>
@@ -283,14 +292,33 @@ std::vector<Box> swept_boxes(const Points& x0, const Points& x1, const Simplices
   return boxes;
 }
 
+// Appends (first, c) to pairs for every c of cand (ascending) that is not one of the neighbours of
+// `first` in `skip` (when given).
+void append_pairs(std::vector<std::pair<int, int>>& pairs, int first, const std::vector<int>& cand,
+                  const RestLayout::Neighbours* skip) {
+  if (!skip) {
+    for (int c : cand) pairs.emplace_back(first, c);
+    return;
+  }
+  const auto k = static_cast<std::size_t>(first);
+  const int* s = skip->ids.data() + skip->start[k];
+  const int* const end = skip->ids.data() + skip->start[k + 1];
+  for (int c : cand) {
+    while (s != end && *s < c) ++s;
+    if (s == end || *s != c) pairs.emplace_back(first, c);
+  }
+}
+
 // Vertex–triangle pairs (vertex ascending, then triangle ascending) whose boxes vbox[i] and
 // tbox[t] overlap, and also vbox2[i] and tbox2[t] when given (hashed: tbox, in cells of size
-// cell(a) along axis a; only finite boxes count). Incident triangles are left out.
+// cell(a) along axis a; only finite boxes count). Incident triangles are left out, and the
+// neighbours in `skip` when given.
 std::vector<std::pair<int, int>> vertex_box_pairs(const std::vector<Box>& vbox,
                                                   const std::vector<Box>& tbox,
                                                   const std::vector<Box>* vbox2,
                                                   const std::vector<Box>* tbox2, const Triangles& F,
-                                                  const Vec3& cell) {
+                                                  const Vec3& cell,
+                                                  const RestLayout::Neighbours* skip = nullptr) {
   CellHash hash(cell);
   hash.build(tbox);
   std::vector<std::pair<int, int>> pairs;
@@ -310,7 +338,7 @@ std::vector<std::pair<int, int>> vertex_box_pairs(const std::vector<Box>& vbox,
         cand.push_back(t);
     });
     std::sort(cand.begin(), cand.end());
-    for (int t : cand) pairs.emplace_back(vi, t);
+    append_pairs(pairs, vi, cand, skip);
   }
   return pairs;
 }
@@ -329,12 +357,13 @@ std::vector<Box> vertex_swept_boxes(const Points& x0, const Points& x1, double m
 
 // Vertex–triangle pairs (vertex ascending, then triangle ascending) whose boxes overlap: the
 // vertex's box over x0 and x1 and the triangle's over its vertices at x0 and x1, both inflated by
-// `margin`. Incident triangles are left out.
+// `margin`. Incident triangles are left out, and the neighbours in `skip` when given.
 std::vector<std::pair<int, int>> candidate_pairs(const Points& x0, const Points& x1,
                                                  const Triangles& F, double margin,
-                                                 const Vec3& cell) {
+                                                 const Vec3& cell,
+                                                 const RestLayout::Neighbours* skip = nullptr) {
   return vertex_box_pairs(vertex_swept_boxes(x0, x1, margin), swept_boxes(x0, x1, F, margin),
-                          nullptr, nullptr, F, cell);
+                          nullptr, nullptr, F, cell, skip);
 }
 
 double total_extent(const std::vector<Box>& boxes) {
@@ -350,10 +379,12 @@ bool share_vertex(const Eigen::Matrix2Xi& E, Index e, Index f) {
 
 // Edge–edge pairs (first edge ascending, then the second, first < second) whose boxes `box`
 // overlap, and also their boxes `also` when given (hashed: `box`, in cells of size cell(a) along
-// axis a; only finite boxes count). Pairs with a common vertex are left out.
+// axis a; only finite boxes count). Pairs with a common vertex are left out, and the neighbours in
+// `skip` when given.
 std::vector<std::pair<int, int>> edge_box_pairs(const std::vector<Box>& box,
                                                 const std::vector<Box>* also,
-                                                const Eigen::Matrix2Xi& E, const Vec3& cell) {
+                                                const Eigen::Matrix2Xi& E, const Vec3& cell,
+                                                const RestLayout::Neighbours* skip = nullptr) {
   const Index ne = E.cols();
   CellHash hash(cell);
   hash.build(box);
@@ -373,17 +404,18 @@ std::vector<std::pair<int, int>> edge_box_pairs(const std::vector<Box>& box,
         cand.push_back(f);
     });
     std::sort(cand.begin(), cand.end());
-    for (int f : cand) pairs.emplace_back(ei, f);
+    append_pairs(pairs, ei, cand, skip);
   }
   return pairs;
 }
 
 // Edge–edge pairs (first edge ascending, then the second, first < second) whose boxes over their
-// vertices at x0 and x1, inflated by `margin`, overlap. Pairs with a common vertex are left out.
-std::vector<std::pair<int, int>> edge_candidate_pairs(const Points& x0, const Points& x1,
-                                                      const Eigen::Matrix2Xi& E, double margin,
-                                                      const Vec3& cell) {
-  return edge_box_pairs(swept_boxes(x0, x1, E, margin), nullptr, E, cell);
+// vertices at x0 and x1, inflated by `margin`, overlap. Pairs with a common vertex are left out,
+// and the neighbours in `skip` when given.
+std::vector<std::pair<int, int>> edge_candidate_pairs(
+    const Points& x0, const Points& x1, const Eigen::Matrix2Xi& E, double margin, const Vec3& cell,
+    const RestLayout::Neighbours* skip = nullptr) {
+  return edge_box_pairs(swept_boxes(x0, x1, E, margin), nullptr, E, cell, skip);
 }
 
 // The relative velocity change of a pair the pass corrects along nn by `push` (m) in a step h:
@@ -478,18 +510,20 @@ double face_reach(const Points& x0, const Points& x1, const Triangles& F, Index 
 // the sweeps' corrections brought within the thickness were missed
 // (`PassCandidatesLeaveOutOnlyTheCommonMotion`). Of the two box sets the one with the smaller
 // total extent is hashed (cells per axis: `axis_cells`, over x1 or x1 − c), the other tested pair
-// by pair.
+// by pair. The neighbours at rest in vt_skip and ee_skip (when given) are left out.
 SelfPairs pass_candidates(const Points& x0, const Points& x1, const Triangles& F,
-                          const Eigen::Matrix2Xi& E, double margin, double slack, double floor) {
+                          const Eigen::Matrix2Xi& E, double margin, double slack, double floor,
+                          const RestLayout::Neighbours* vt_skip,
+                          const RestLayout::Neighbours* ee_skip) {
   SelfPairs out;
   const Vec3 c = x1.cols() > 0 ? Vec3((x1 - x0).rowwise().mean()) : Vec3::Zero();
   const Vec3 cells = axis_cells(x0, x1, floor, 2 * margin);
   const std::vector<Box> vs = vertex_swept_boxes(x0, x1, margin),
                          ts = swept_boxes(x0, x1, F, margin);
   if (!c.allFinite()) {
-    out.vertex_triangle = vertex_box_pairs(vs, ts, nullptr, nullptr, F, cells);
+    out.vertex_triangle = vertex_box_pairs(vs, ts, nullptr, nullptr, F, cells, vt_skip);
     if (E.cols() > 0)
-      out.edge_edge = edge_box_pairs(swept_boxes(x0, x1, E, margin), nullptr, E, cells);
+      out.edge_edge = edge_box_pairs(swept_boxes(x0, x1, E, margin), nullptr, E, cells, ee_skip);
     return out;
   }
   const Points x1c = x1.colwise() - c;
@@ -508,16 +542,16 @@ SelfPairs pass_candidates(const Points& x0, const Points& x1, const Triangles& F
     }
   }
   if (total_extent(vc) + total_extent(tc) < total_extent(vs) + total_extent(ts))
-    out.vertex_triangle = vertex_box_pairs(vc, tc, &vs, &ts, F, cells_c);
+    out.vertex_triangle = vertex_box_pairs(vc, tc, &vs, &ts, F, cells_c, vt_skip);
   else
-    out.vertex_triangle = vertex_box_pairs(vs, ts, &vc, &tc, F, cells);
+    out.vertex_triangle = vertex_box_pairs(vs, ts, &vc, &tc, F, cells, vt_skip);
   if (E.cols() > 0) {
     const std::vector<Box> es = swept_boxes(x0, x1, E, margin);
     const std::vector<Box> ec = swept_boxes(x0, x1c, E, wide);
     if (total_extent(ec) < total_extent(es))
-      out.edge_edge = edge_box_pairs(ec, &es, E, cells_c);
+      out.edge_edge = edge_box_pairs(ec, &es, E, cells_c, ee_skip);
     else
-      out.edge_edge = edge_box_pairs(es, &ec, E, cells);
+      out.edge_edge = edge_box_pairs(es, &ec, E, cells, ee_skip);
   }
   return out;
 }
@@ -701,7 +735,103 @@ std::vector<EdgeTriangleCrossing> new_crossings(const Points& x0, const Points& 
   return out;
 }
 
-RestLayout::RestLayout(Points rest, const Triangles& F) : rest_(std::move(rest)) {
+// The neighbour lists found so far, each with what it was found for (the simplices' matrix
+// compared whole, as a pointer may be reused): at most kEntries, the oldest dropped first.
+struct RestLayout::Memo {
+  static constexpr std::size_t kEntries = 8;
+  struct Entry {
+    int kind;  // 0, 1: vertex–triangle, Test::near or Test::touching; 2: edge–edge
+    double radius;
+    Eigen::MatrixXi simplices;
+    std::shared_ptr<const Neighbours> lists;
+  };
+  std::mutex mutex;
+  std::vector<Entry> entries;
+};
+
+namespace {
+
+// Lists the pairs (first ascending, then the second) per first element of n elements.
+RestLayout::Neighbours neighbour_lists(const std::vector<std::pair<int, int>>& pairs,
+                                       std::size_t n) {
+  RestLayout::Neighbours out;
+  out.start.assign(n + 1, 0);
+  out.ids.reserve(pairs.size());
+  for (const auto& [k, other] : pairs) {
+    ++out.start[static_cast<std::size_t>(k) + 1];
+    out.ids.push_back(other);
+  }
+  for (std::size_t k = 0; k < n; ++k) out.start[k + 1] += out.start[k];
+  return out;
+}
+
+template <typename Simplices>
+bool same_simplices(const Eigen::MatrixXi& a, const Simplices& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && a == b;
+}
+
+template <typename Simplices>
+bool indices_within(const Simplices& S, Index n) {
+  return S.size() == 0 || (S.minCoeff() >= 0 && S.maxCoeff() < n);
+}
+
+}  // namespace
+
+std::shared_ptr<const RestLayout::Neighbours> RestLayout::vertex_triangle_neighbours(
+    Test test, double radius, const Triangles& F) const {
+  if (empty() || !memo_ || !(radius > 0) || !std::isfinite(radius) ||
+      !indices_within(F, rest_.cols()))
+    return nullptr;
+  const int kind = test == Test::near ? 0 : 1;
+  const std::lock_guard<std::mutex> lock(memo_->mutex);
+  for (const Memo::Entry& e : memo_->entries)
+    if (e.kind == kind && e.radius == radius && same_simplices(e.simplices, F)) return e.lists;
+  // The boxes of the rest positions: a vertex's inflated by radius / 2, a triangle's by radius / 2
+  // and, for the pass's test, by its face region's reach (`face_reach`; a degenerate triangle has
+  // no face region), so that every pair the test holds for has overlapping boxes.
+  const std::vector<Box> vb = vertex_swept_boxes(rest_, rest_, 0.5 * radius);
+  std::vector<Box> tb = swept_boxes(rest_, rest_, F, 0.5 * radius);
+  if (test == Test::touching)
+    for (Index t = 0; t < F.cols(); ++t) {
+      const double reach = face_reach(rest_, rest_, F, t, radius);
+      if (std::isfinite(reach)) tb[static_cast<std::size_t>(t)].inflate(reach);
+    }
+  const Vec3 cell = Vec3::Constant(std::max(mean_edge_length(rest_, F), radius));
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& [i, t] : vertex_box_pairs(vb, tb, nullptr, nullptr, F, cell)) {
+    const int k0 = F(0, t), k1 = F(1, t), k2 = F(2, t);
+    if (test == Test::near ? vertex_triangle_near(i, k0, k1, k2, radius)
+                           : vertex_triangle_touching(i, k0, k1, k2, radius))
+      pairs.emplace_back(i, t);
+  }
+  auto lists = std::make_shared<const Neighbours>(
+      neighbour_lists(pairs, static_cast<std::size_t>(rest_.cols())));
+  if (memo_->entries.size() >= Memo::kEntries) memo_->entries.erase(memo_->entries.begin());
+  memo_->entries.push_back({kind, radius, F, lists});
+  return lists;
+}
+
+std::shared_ptr<const RestLayout::Neighbours> RestLayout::edge_neighbours(
+    double radius, const Eigen::Matrix2Xi& E) const {
+  if (empty() || !memo_ || !(radius > 0) || !std::isfinite(radius) ||
+      !indices_within(E, rest_.cols()))
+    return nullptr;
+  const std::lock_guard<std::mutex> lock(memo_->mutex);
+  for (const Memo::Entry& e : memo_->entries)
+    if (e.kind == 2 && e.radius == radius && same_simplices(e.simplices, E)) return e.lists;
+  const Vec3 cell = Vec3::Constant(std::max(mean_edge_length_of_edges(rest_, E), radius));
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& [e, f] : edge_candidate_pairs(rest_, rest_, E, 0.5 * radius, cell))
+    if (edges_near(E(0, e), E(1, e), E(0, f), E(1, f), radius)) pairs.emplace_back(e, f);
+  auto lists = std::make_shared<const Neighbours>(
+      neighbour_lists(pairs, static_cast<std::size_t>(E.cols())));
+  if (memo_->entries.size() >= Memo::kEntries) memo_->entries.erase(memo_->entries.begin());
+  memo_->entries.push_back({2, radius, E, lists});
+  return lists;
+}
+
+RestLayout::RestLayout(Points rest, const Triangles& F)
+    : rest_(std::move(rest)), memo_(std::make_shared<Memo>()) {
   const auto n = static_cast<std::size_t>(rest_.cols());
   // The pieces: union–find over the triangles' vertices, each vertex then labelled by its root.
   std::vector<int> up(n);
@@ -760,6 +890,28 @@ bool RestLayout::edges_near(int a0, int a1, int b0, int b1, double radius) const
          radius;
 }
 
+namespace {
+
+// The neighbours at rest that a search over n vertices leaves out: none without a layout.
+std::shared_ptr<const RestLayout::Neighbours> vertex_triangle_skip(const RestLayout* rest,
+                                                                   RestLayout::Test test,
+                                                                   double radius,
+                                                                   const Triangles& F,
+                                                                   [[maybe_unused]] Index n) {
+  if (!rest) return nullptr;
+  auto skip = rest->vertex_triangle_neighbours(test, radius, F);
+  CLOTHMIX_ASSERT(!skip || skip->start.size() == static_cast<std::size_t>(n) + 1,
+                  "rest layout: not the mesh's vertices");
+  return skip;
+}
+
+std::shared_ptr<const RestLayout::Neighbours> edge_skip(const RestLayout* rest, double radius,
+                                                        const Eigen::Matrix2Xi& E) {
+  return rest ? rest->edge_neighbours(radius, E) : nullptr;
+}
+
+}  // namespace
+
 double min_self_distance(const Points& x, const Triangles& F, double radius,
                          const RestLayout* rest) {
   double best = std::numeric_limits<double>::infinity();
@@ -768,12 +920,12 @@ double min_self_distance(const Points& x, const Triangles& F, double radius,
   if (!(cell > 0) || !std::isfinite(cell)) return best;
   // Boxes inflated by radius / 2 each overlap whenever a pair is within radius (inflated by the
   // whole radius, as before, they gave the distance to pairs up to 2 · radius apart for nothing).
-  for (const auto& [i, t] : candidate_pairs(x, x, F, 0.5 * radius, Vec3::Constant(cell))) {
+  const auto skip = vertex_triangle_skip(rest, RestLayout::Test::near, radius, F, x.cols());
+  for (const auto& [i, t] :
+       candidate_pairs(x, x, F, 0.5 * radius, Vec3::Constant(cell), skip.get())) {
     const double d =
         point_triangle_distance(x.col(i), x.col(F(0, t)), x.col(F(1, t)), x.col(F(2, t)));
-    if (d < radius && d < best &&
-        !(rest && rest->vertex_triangle_near(i, F(0, t), F(1, t), F(2, t), radius)))
-      best = d;
+    if (d < radius && d < best) best = d;
   }
   return best;
 }
@@ -845,9 +997,10 @@ std::vector<ProximityPair> vertex_triangle_proximity(const Points& x, const Poin
   const std::vector<Box> vswept = vertex_swept_boxes(x, su.x1, 0.5 * radius);
   const std::vector<Box> tswept = swept_boxes(x, su.x1, F, 0.5 * radius);
   const Vec3 c = v.cols() > 0 ? Vec3(v.rowwise().mean()) : Vec3::Zero();
+  const auto skip = vertex_triangle_skip(rest, RestLayout::Test::near, radius, F, x.cols());
   std::vector<std::pair<int, int>> cand;
   if (!c.allFinite()) {
-    cand = vertex_box_pairs(vswept, tswept, nullptr, nullptr, F, su.cells);
+    cand = vertex_box_pairs(vswept, tswept, nullptr, nullptr, F, su.cells, skip.get());
   } else {
     const Index n = x.cols(), nt = F.cols();
     std::vector<double> reach(static_cast<std::size_t>(n));
@@ -872,15 +1025,13 @@ std::vector<ProximityPair> vertex_triangle_proximity(const Points& x, const Poin
     if (total_extent(vrel) + total_extent(trel) < total_extent(vswept) + total_extent(tswept)) {
       const double cell = std::max({su.len, 2 * radius, 2 * quantile(reach, 0.9) + radius});
       cand = vertex_box_pairs(vrel, trel, &vswept, &tswept, F,
-                              std::isfinite(cell) ? Vec3::Constant(cell) : su.cells);
+                              std::isfinite(cell) ? Vec3::Constant(cell) : su.cells, skip.get());
     } else {
-      cand = vertex_box_pairs(vswept, tswept, &vrel, &trel, F, su.cells);
+      cand = vertex_box_pairs(vswept, tswept, &vrel, &trel, F, su.cells, skip.get());
     }
   }
   for (const auto& [i, t] : cand)
-    if (const auto p = vertex_triangle_pair(x, v, h, F, i, t, radius))
-      if (!rest || !rest->vertex_triangle_near(i, F(0, t), F(1, t), F(2, t), radius))
-        out.push_back(*p);
+    if (const auto p = vertex_triangle_pair(x, v, h, F, i, t, radius)) out.push_back(*p);
   return out;
 }
 
@@ -916,9 +1067,10 @@ std::vector<EdgeProximityPair> edge_edge_proximity(const Points& x, const Points
   // the radius.
   const std::vector<Box> swept = swept_boxes(x, su.x1, E, 0.5 * radius);
   const Vec3 c = v.cols() > 0 ? Vec3(v.rowwise().mean()) : Vec3::Zero();
+  const auto skip = edge_skip(rest, radius, E);
   std::vector<std::pair<int, int>> cand;
   if (!c.allFinite()) {
-    cand = edge_box_pairs(swept, nullptr, E, su.cells);
+    cand = edge_box_pairs(swept, nullptr, E, su.cells, skip.get());
   } else {
     std::vector<Box> rel(static_cast<std::size_t>(ne));
     std::vector<double> reach(static_cast<std::size_t>(ne));
@@ -931,9 +1083,10 @@ std::vector<EdgeProximityPair> edge_edge_proximity(const Points& x, const Points
     }
     if (total_extent(rel) < total_extent(swept)) {
       const double cell = std::max({su.len, 2 * radius, 2 * quantile(reach, 0.9) + radius});
-      cand = edge_box_pairs(rel, &swept, E, std::isfinite(cell) ? Vec3::Constant(cell) : su.cells);
+      cand = edge_box_pairs(rel, &swept, E, std::isfinite(cell) ? Vec3::Constant(cell) : su.cells,
+                            skip.get());
     } else {
-      cand = edge_box_pairs(swept, &rel, E, su.cells);
+      cand = edge_box_pairs(swept, &rel, E, su.cells, skip.get());
     }
   }
   const double cut = radius * (1 + 1e-9);
@@ -945,8 +1098,7 @@ std::vector<EdgeProximityPair> edge_edge_proximity(const Points& x, const Points
       const double speed = (ve.hi - vf.lo).cwiseAbs().cwiseMax((vf.hi - ve.lo).cwiseAbs()).norm();
       if (gap - h * speed > cut) continue;
     }
-    if (const auto p = edge_edge_pair(x, v, h, E, e, f, radius))
-      if (!rest || !rest->edges_near(E(0, e), E(1, e), E(0, f), E(1, f), radius)) out.push_back(*p);
+    if (const auto p = edge_edge_pair(x, v, h, E, e, f, radius)) out.push_back(*p);
   }
   return out;
 }
@@ -967,10 +1119,7 @@ std::vector<EdgeProximityPair> edge_proximity_pairs(const Points& x, const Point
                                                     const RestLayout* rest) {
   if (E.cols() == 0 || !(radius > 0) || !(h >= 0)) return {};
   // Cells as `proximity_pairs`, the mean edge length taken from the edge list.
-  double len = 0;
-  for (Index e = 0; e < E.cols(); ++e) len += (x.col(E(1, e)) - x.col(E(0, e))).norm();
-  len /= static_cast<double>(E.cols());
-  const ProximitySetUp su = proximity_set_up(x, v, h, len, radius);
+  const ProximitySetUp su = proximity_set_up(x, v, h, mean_edge_length_of_edges(x, E), radius);
   return su.ok() ? edge_edge_proximity(x, v, h, su, E, radius, rest)
                  : std::vector<EdgeProximityPair>();
 }
@@ -1115,7 +1264,13 @@ SelfCollisionStats SelfCollider::resolve(const Points& x0, Points& x1, Points& v
     // finite: nothing.
     const double len = mean_edge_length(x1, F_);
     if (!std::isfinite(len)) return st;
-    own = pass_candidates(x0, x1, F_, edges_, thick, thick, std::max(len, 4 * thick));
+    // The pairs the pass would correct at rest are left out here, once, rather than looked at
+    // in every sweep.
+    const auto vt_skip =
+        vertex_triangle_skip(&rest_, RestLayout::Test::touching, thick, F_, x1.cols());
+    const auto ee_skip = edges_.cols() > 0 ? edge_skip(&rest_, thick, edges_) : nullptr;
+    own = pass_candidates(x0, x1, F_, edges_, thick, thick, std::max(len, 4 * thick), vt_skip.get(),
+                          ee_skip.get());
     if (candidates) *candidates = std::move(own);
   }
   const SelfPairs& pairs = candidates ? *candidates : own;
@@ -1229,6 +1384,7 @@ SelfCollisionStats SelfCollider::sweep(const Points& x0, Points& x1, Points& v1,
       gap = d;
     }
     // Neighbours at the thickness in the rest layout: the cloth between them keeps them apart.
+    // (`resolve` leaves them out of its own candidates; this is for the pairs a caller gives.)
     if (rest_.vertex_triangle_touching(i, k[0], k[1], k[2], thick)) return false;
     const double wi = w(i);
     double denom = wi;

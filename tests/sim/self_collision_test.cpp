@@ -1339,20 +1339,93 @@ TEST(SelfCollision, PassLeavesRestNeighboursAlone) {
   const Eigen::VectorXd inv = Eigen::VectorXd::Ones(m.vertex_count());
   SelfCollider sc(m.F, inv, /*thickness=*/0.005, /*friction=*/0.3, /*sweeps=*/4);
   Points x1 = m.V, v1 = Points::Zero(3, m.vertex_count());
-  EXPECT_GT(sc.resolve(m.V, x1, v1, 1.0 / 24).pairs, 0);
+  SelfPairs all;  // without the layout the candidates are the neighbours
+  EXPECT_GT(sc.resolve(m.V, x1, v1, 1.0 / 24, {}, &all).pairs, 0);
+  ASSERT_FALSE(all.empty());
   EXPECT_GT((x1 - m.V).cwiseAbs().maxCoeff(), 1e-3);
   sc.set_rest_layout(RestLayout::of(m));
   x1 = m.V;
   v1.setZero();
-  const SelfCollisionStats st = sc.resolve(m.V, x1, v1, 1.0 / 24);
+  SelfPairs own;  // with it they are left out of the candidates
+  const SelfCollisionStats st = sc.resolve(m.V, x1, v1, 1.0 / 24, {}, &own);
   EXPECT_EQ(st.pairs, 0);
+  EXPECT_LT(own.vertex_triangle.size(), all.vertex_triangle.size());
+  for (const auto& [i, t] : own.vertex_triangle)
+    EXPECT_FALSE(
+        sc.rest_layout().vertex_triangle_touching(i, m.F(0, t), m.F(1, t), m.F(2, t), 0.005));
   EXPECT_EQ(x1, m.V);
+  // Pairs given to the pass are tested one by one: none of them is corrected.
   Points xp = m.V, vp = v1;
-  SelfPairs all;
-  sc.resolve(m.V, xp, vp, 1.0 / 24, {}, &all);
-  ASSERT_FALSE(all.empty());  // the candidates are there; none is corrected
   EXPECT_EQ(sc.project(m.V, xp, vp, {}, all, 4).pairs, 0);
   EXPECT_EQ(xp, m.V);
+}
+
+// The neighbour lists of a rest layout hold exactly the pairs for which the layout's tests hold
+// (by brute force over every pair), on a sheet whose rest pose is not flat (no (u, v): the layout
+// is its vertices) and in two pieces; they are found once per (test, radius, simplices).
+TEST(SelfCollision, RestNeighbourListsAreTheTestsPairs) {
+  mesh::TriMesh one = flat_sheet(10, 0.004);
+  for (Index i = 0; i < one.vertex_count(); ++i)
+    one.V(1, i) = 0.003 * std::sin(700 * one.V(0, i)) * std::cos(500 * one.V(2, i));
+  mesh::TriMesh m;
+  const Index n = one.vertex_count();
+  m.V.resize(3, 2 * n);
+  m.V << one.V, one.V.colwise() + Vec3(0.01, 0.004, 0);  // a second piece 4 mm over the first
+  m.F.resize(3, 2 * one.F.cols());
+  m.F << one.F, one.F.array() + static_cast<int>(n);
+  const RestLayout rest = RestLayout::of(m);
+  const Eigen::Matrix2Xi E = mesh::build_topology(m.F, m.vertex_count()).edges;
+  const auto listed = [](const RestLayout::Neighbours& nb, Index k) {
+    return std::vector<int>(nb.ids.begin() + nb.start[static_cast<std::size_t>(k)],
+                            nb.ids.begin() + nb.start[static_cast<std::size_t>(k) + 1]);
+  };
+  for (const double radius : {0.005, 0.01}) {
+    for (const auto test : {RestLayout::Test::near, RestLayout::Test::touching}) {
+      const auto nb = rest.vertex_triangle_neighbours(test, radius, m.F);
+      ASSERT_TRUE(nb);
+      ASSERT_EQ(nb->start.size(), static_cast<std::size_t>(m.vertex_count()) + 1);
+      EXPECT_EQ(rest.vertex_triangle_neighbours(test, radius, m.F), nb);  // kept
+      std::size_t across = 0;
+      for (Index i = 0; i < m.vertex_count(); ++i) {
+        std::vector<int> want;
+        for (Index t = 0; t < m.F.cols(); ++t) {
+          const int k0 = m.F(0, t), k1 = m.F(1, t), k2 = m.F(2, t);
+          if (k0 == i || k1 == i || k2 == i) continue;
+          const bool holds =
+              test == RestLayout::Test::near
+                  ? rest.vertex_triangle_near(static_cast<int>(i), k0, k1, k2, radius)
+                  : rest.vertex_triangle_touching(static_cast<int>(i), k0, k1, k2, radius);
+          if (holds) want.push_back(static_cast<int>(t));
+          if ((i < n) != (k0 < n) &&
+              point_triangle_distance(m.V.col(i), m.V.col(k0), m.V.col(k1), m.V.col(k2)) < radius)
+            ++across;
+        }
+        EXPECT_EQ(listed(*nb, i), want) << "vertex " << i;
+      }
+      EXPECT_GT(nb->ids.size(), static_cast<std::size_t>(m.vertex_count()));
+      EXPECT_GT(across, 0u);  // the pieces are that close, and are no neighbours
+    }
+    const auto ee = rest.edge_neighbours(radius, E);
+    ASSERT_TRUE(ee);
+    EXPECT_EQ(rest.edge_neighbours(radius, E), ee);
+    for (Index e = 0; e < E.cols(); ++e) {
+      std::vector<int> want;
+      for (Index f = e + 1; f < E.cols(); ++f) {
+        const bool common =
+            E(0, e) == E(0, f) || E(0, e) == E(1, f) || E(1, e) == E(0, f) || E(1, e) == E(1, f);
+        if (!common && rest.edges_near(E(0, e), E(1, e), E(0, f), E(1, f), radius))
+          want.push_back(static_cast<int>(f));
+      }
+      EXPECT_EQ(listed(*ee, e), want) << "edge " << e;
+    }
+  }
+  // Other simplices, other lists; no layout, no lists.
+  const Triangles first = m.F.leftCols(one.F.cols());
+  const auto part = rest.vertex_triangle_neighbours(RestLayout::Test::near, 0.01, first);
+  ASSERT_TRUE(part);
+  for (Index i = n; i < m.vertex_count(); ++i) EXPECT_TRUE(listed(*part, i).empty());
+  EXPECT_FALSE(RestLayout().vertex_triangle_neighbours(RestLayout::Test::near, 0.01, m.F));
+  EXPECT_FALSE(RestLayout().edge_neighbours(0.01, E));
 }
 
 // The same fine sheet (25 × 25 squares of 4 mm) falling 1 cm flat onto the ground with

@@ -11,6 +11,7 @@
 // Gauss–Seidel sweeps.
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -68,9 +69,32 @@ class RestLayout {
   /// The edges a0–a1 and b0–b1 are of one piece and closer than `radius` at rest.
   bool edges_near(int a0, int a1, int b0, int b1, double radius) const;
 
+  /// Which test a list of vertex–triangle neighbours holds: `near`, the repulsion's and the
+  /// statistic's (`vertex_triangle_near`); `touching`, the pass's (`vertex_triangle_touching`).
+  enum class Test { near, touching };
+  /// Pairs that are neighbours at rest, per element k (a vertex, or an edge) the others
+  /// ids[start[k] .. start[k + 1]), ascending.
+  struct Neighbours {
+    std::vector<int> start, ids;
+  };
+  /// Every pair of a vertex and a triangle of F (3 × T, not incident to it) for which `test`
+  /// holds at rest with `radius` (the thickness for `touching`), per vertex. The searches leave
+  /// these pairs out in their broad phase, before the narrow phase reads them: on the 1.6 m sheet
+  /// at 256×256 a vertex has about 23 such triangles within the repulsion's 1 cm. Found with a
+  /// spatial hash of the rest positions the first time they are asked for, then kept (shared by
+  /// the copies of this layout; thread-safe). nullptr for an empty layout, or when F names a
+  /// vertex the layout does not have.
+  std::shared_ptr<const Neighbours> vertex_triangle_neighbours(Test test, double radius,
+                                                               const Triangles& F) const;
+  /// Every pair of edges of E (2 × K, no common vertex) closer than `radius` at rest
+  /// (`edges_near`), per edge the edges after it; as `vertex_triangle_neighbours` otherwise.
+  std::shared_ptr<const Neighbours> edge_neighbours(double radius, const Eigen::Matrix2Xi& E) const;
+
  private:
+  struct Memo;
   Points rest_;
-  std::vector<int> piece_;  // per vertex: its connected piece
+  std::vector<int> piece_;      // per vertex: its connected piece
+  std::shared_ptr<Memo> memo_;  // the neighbour lists found so far
 };
 
 /// Smallest distance from any vertex of x (3 × N) to a triangle of F (3 × T) that does not contain
