@@ -747,29 +747,37 @@ struct RestLayout::Memo {
   };
   std::mutex mutex;
   std::vector<Entry> entries;
+
+  // The lists kept for (kind, radius, S), or those `find` gives (pairs, first ascending, then
+  // the second) listed per element, n of them, and kept from then on; nullptr, nothing kept,
+  // when `find` gives none (S names a vertex the layout does not have).
+  template <typename Simplices, typename Find>
+  std::shared_ptr<const Neighbours> lists_for(int kind, double radius, const Simplices& S,
+                                              std::size_t n, Find&& find) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    for (const Entry& e : entries)
+      if (e.kind == kind && e.radius == radius && e.simplices.rows() == S.rows() &&
+          e.simplices.cols() == S.cols() && e.simplices == S)
+        return e.lists;
+    const std::optional<std::vector<std::pair<int, int>>> pairs = find();
+    if (!pairs) return nullptr;
+    auto out = std::make_shared<Neighbours>();
+    out->start.assign(n + 1, 0);
+    out->ids.reserve(pairs->size());
+    for (const auto& [k, other] : *pairs) {
+      ++out->start[static_cast<std::size_t>(k) + 1];
+      out->ids.push_back(other);
+    }
+    for (std::size_t k = 0; k < n; ++k) out->start[k + 1] += out->start[k];
+    if (entries.size() >= kEntries) entries.erase(entries.begin());
+    entries.push_back({kind, radius, S, out});
+    return out;
+  }
 };
 
 namespace {
 
-// Lists the pairs (first ascending, then the second) per first element of n elements.
-RestLayout::Neighbours neighbour_lists(const std::vector<std::pair<int, int>>& pairs,
-                                       std::size_t n) {
-  RestLayout::Neighbours out;
-  out.start.assign(n + 1, 0);
-  out.ids.reserve(pairs.size());
-  for (const auto& [k, other] : pairs) {
-    ++out.start[static_cast<std::size_t>(k) + 1];
-    out.ids.push_back(other);
-  }
-  for (std::size_t k = 0; k < n; ++k) out.start[k + 1] += out.start[k];
-  return out;
-}
-
-template <typename Simplices>
-bool same_simplices(const Eigen::MatrixXi& a, const Simplices& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() && a == b;
-}
-
+// Whether every index of S names one of n vertices.
 template <typename Simplices>
 bool indices_within(const Simplices& S, Index n) {
   return S.size() == 0 || (S.minCoeff() >= 0 && S.maxCoeff() < n);
@@ -779,55 +787,47 @@ bool indices_within(const Simplices& S, Index n) {
 
 std::shared_ptr<const RestLayout::Neighbours> RestLayout::vertex_triangle_neighbours(
     Test test, double radius, const Triangles& F) const {
-  if (empty() || !memo_ || !(radius > 0) || !std::isfinite(radius) ||
-      !indices_within(F, rest_.cols()))
-    return nullptr;
-  const int kind = test == Test::near ? 0 : 1;
-  const std::lock_guard<std::mutex> lock(memo_->mutex);
-  for (const Memo::Entry& e : memo_->entries)
-    if (e.kind == kind && e.radius == radius && same_simplices(e.simplices, F)) return e.lists;
-  // The boxes of the rest positions: a vertex's inflated by radius / 2, a triangle's by radius / 2
-  // and, for the pass's test, by its face region's reach (`face_reach`; a degenerate triangle has
-  // no face region), so that every pair the test holds for has overlapping boxes.
-  const std::vector<Box> vb = vertex_swept_boxes(rest_, rest_, 0.5 * radius);
-  std::vector<Box> tb = swept_boxes(rest_, rest_, F, 0.5 * radius);
-  if (test == Test::touching)
-    for (Index t = 0; t < F.cols(); ++t) {
-      const double reach = face_reach(rest_, rest_, F, t, radius);
-      if (std::isfinite(reach)) tb[static_cast<std::size_t>(t)].inflate(reach);
-    }
-  const Vec3 cell = Vec3::Constant(std::max(mean_edge_length(rest_, F), radius));
-  std::vector<std::pair<int, int>> pairs;
-  for (const auto& [i, t] : vertex_box_pairs(vb, tb, nullptr, nullptr, F, cell)) {
-    const int k0 = F(0, t), k1 = F(1, t), k2 = F(2, t);
-    if (test == Test::near ? vertex_triangle_near(i, k0, k1, k2, radius)
-                           : vertex_triangle_touching(i, k0, k1, k2, radius))
-      pairs.emplace_back(i, t);
-  }
-  auto lists = std::make_shared<const Neighbours>(
-      neighbour_lists(pairs, static_cast<std::size_t>(rest_.cols())));
-  if (memo_->entries.size() >= Memo::kEntries) memo_->entries.erase(memo_->entries.begin());
-  memo_->entries.push_back({kind, radius, F, lists});
-  return lists;
+  if (empty() || !memo_ || !(radius > 0) || !std::isfinite(radius)) return nullptr;
+  return memo_->lists_for(
+      test == Test::near ? 0 : 1, radius, F, static_cast<std::size_t>(rest_.cols()),
+      [&]() -> std::optional<std::vector<std::pair<int, int>>> {
+        if (!indices_within(F, rest_.cols())) return std::nullopt;
+        // The boxes of the rest positions: a vertex's inflated by radius / 2, a triangle's by
+        // radius / 2 and, for the pass's test, by its face region's reach (`face_reach`; a
+        // degenerate triangle has no face region), so that every pair the test holds for has
+        // overlapping boxes.
+        const std::vector<Box> vb = vertex_swept_boxes(rest_, rest_, 0.5 * radius);
+        std::vector<Box> tb = swept_boxes(rest_, rest_, F, 0.5 * radius);
+        if (test == Test::touching)
+          for (Index t = 0; t < F.cols(); ++t) {
+            const double reach = face_reach(rest_, rest_, F, t, radius);
+            if (std::isfinite(reach)) tb[static_cast<std::size_t>(t)].inflate(reach);
+          }
+        const Vec3 cell = Vec3::Constant(std::max(mean_edge_length(rest_, F), radius));
+        std::vector<std::pair<int, int>> pairs;
+        for (const auto& [i, t] : vertex_box_pairs(vb, tb, nullptr, nullptr, F, cell)) {
+          const int k0 = F(0, t), k1 = F(1, t), k2 = F(2, t);
+          if (test == Test::near ? vertex_triangle_near(i, k0, k1, k2, radius)
+                                 : vertex_triangle_touching(i, k0, k1, k2, radius))
+            pairs.emplace_back(i, t);
+        }
+        return pairs;
+      });
 }
 
 std::shared_ptr<const RestLayout::Neighbours> RestLayout::edge_neighbours(
     double radius, const Eigen::Matrix2Xi& E) const {
-  if (empty() || !memo_ || !(radius > 0) || !std::isfinite(radius) ||
-      !indices_within(E, rest_.cols()))
-    return nullptr;
-  const std::lock_guard<std::mutex> lock(memo_->mutex);
-  for (const Memo::Entry& e : memo_->entries)
-    if (e.kind == 2 && e.radius == radius && same_simplices(e.simplices, E)) return e.lists;
-  const Vec3 cell = Vec3::Constant(std::max(mean_edge_length_of_edges(rest_, E), radius));
-  std::vector<std::pair<int, int>> pairs;
-  for (const auto& [e, f] : edge_candidate_pairs(rest_, rest_, E, 0.5 * radius, cell))
-    if (edges_near(E(0, e), E(1, e), E(0, f), E(1, f), radius)) pairs.emplace_back(e, f);
-  auto lists = std::make_shared<const Neighbours>(
-      neighbour_lists(pairs, static_cast<std::size_t>(E.cols())));
-  if (memo_->entries.size() >= Memo::kEntries) memo_->entries.erase(memo_->entries.begin());
-  memo_->entries.push_back({2, radius, E, lists});
-  return lists;
+  if (empty() || !memo_ || !(radius > 0) || !std::isfinite(radius)) return nullptr;
+  return memo_->lists_for(
+      2, radius, E, static_cast<std::size_t>(E.cols()),
+      [&]() -> std::optional<std::vector<std::pair<int, int>>> {
+        if (!indices_within(E, rest_.cols())) return std::nullopt;
+        std::vector<std::pair<int, int>> pairs;
+        const Vec3 cell = Vec3::Constant(std::max(mean_edge_length_of_edges(rest_, E), radius));
+        for (const auto& [e, f] : edge_candidate_pairs(rest_, rest_, E, 0.5 * radius, cell))
+          if (edges_near(E(0, e), E(1, e), E(0, f), E(1, f), radius)) pairs.emplace_back(e, f);
+        return pairs;
+      });
 }
 
 RestLayout::RestLayout(Points rest, const Triangles& F)
